@@ -1,0 +1,37 @@
+"""``flexpkm report``: the main job, an HTML report on the embedded defaults."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from flexpkm._cli._common import JsonOption, handle_errors, print_json
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``report`` command to ``app``."""
+
+    @app.command("report")
+    @handle_errors
+    def report_cmd(
+        out: Annotated[str, typer.Option("--out", help="Output directory.")] = "report",
+        quick: Annotated[bool, typer.Option("--quick", help="Smaller sweeps.")] = False,
+        only: Annotated[
+            list[str] | None, typer.Option("--only", help="Build only this section (repeatable).")
+        ] = None,
+        json_out: JsonOption = False,
+    ) -> None:
+        """Write report/index.html with one section per capability."""
+        from flexpkm.report import build_report
+
+        console = Console(stderr=True)
+        with console.status("building report") as status:
+            path = build_report(
+                out, quick=quick, only=only, progress=lambda t: status.update(f"building: {t}")
+            )
+        if json_out:
+            print_json({"index": str(path)})
+        else:
+            console.print(f"report written to {path}")

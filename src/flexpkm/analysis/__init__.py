@@ -1,0 +1,1 @@
+"""flexpkm.analysis layer (see shared/design.md)."""

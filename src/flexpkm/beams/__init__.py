@@ -1,0 +1,1 @@
+"""flexpkm.beams layer (see shared/design.md)."""

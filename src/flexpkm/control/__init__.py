@@ -1,0 +1,1 @@
+"""flexpkm.control layer (see shared/design.md)."""

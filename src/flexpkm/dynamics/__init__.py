@@ -1,0 +1,1 @@
+"""flexpkm.dynamics layer (see shared/design.md)."""

@@ -1,0 +1,1 @@
+"""flexpkm.ema layer (see shared/design.md)."""

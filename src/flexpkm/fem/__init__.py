@@ -1,0 +1,1 @@
+"""flexpkm.fem layer (see shared/design.md)."""

@@ -1,0 +1,1 @@
+"""flexpkm.kinematics layer (see shared/design.md)."""

@@ -1,0 +1,38 @@
+"""Common pieces of every model-file schema."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from pydantic import BaseModel, ConfigDict, Field
+
+#: A finite float > 0 (lengths, moduli, densities) [SI].
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+#: A finite float >= 0 (masses, inertias, damping ratios) [SI].
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+#: A finite float of any sign.
+Real = Annotated[float, Field(allow_inf_nan=False)]
+#: A damping ratio in [0, 1).
+DampingRatio = Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]
+
+
+class ModelBase(BaseModel):
+    """Base of every schema block: frozen, unknown keys rejected."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+
+class Material(ModelBase):
+    """An isotropic linear-elastic material."""
+
+    youngs_modulus: Positive
+    """Young's modulus E [Pa]."""
+    density: Positive
+    """Mass density rho [kg/m^3]."""
+    poisson_ratio: Annotated[float, Field(gt=-1.0, lt=0.5, allow_inf_nan=False)] = 0.3
+    """Poisson's ratio nu [-] (shear modulus G = E / (2 (1 + nu)))."""
+
+    @property
+    def shear_modulus(self) -> float:
+        """Shear modulus G [Pa]."""
+        return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))

@@ -1,0 +1,1 @@
+"""flexpkm.piezo layer (see shared/design.md)."""

@@ -1,0 +1,1 @@
+"""flexpkm.sweep layer (see shared/design.md)."""

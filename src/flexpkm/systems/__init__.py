@@ -1,0 +1,1 @@
+"""flexpkm.systems layer (see shared/design.md)."""

@@ -1,0 +1,14 @@
+"""Shared pytest configuration: non-GUI matplotlib and hypothesis profile."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+from hypothesis import HealthCheck, settings
+
+settings.register_profile(
+    "flexpkm", max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.load_profile("flexpkm")

@@ -1,0 +1,204 @@
+"""Model-file loader: embedded defaults, overrides, and clear errors for bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from pathlib import Path
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from flexpkm.errors import ModelFileError
+from flexpkm.models import embedded_models, load_model, load_raw, model_to_dict
+from tests.cli_helpers import run_cli
+
+
+def test_embedded_models_present() -> None:
+    assert {"mmt", "smartlink"} <= set(embedded_models())
+
+
+def test_mmt_values_and_link_mass() -> None:
+    m = load_model("mmt")
+    # Table 2.1 with the diameters swapped back (outer 16 mm, inner 12 mm).
+    assert m.link.outer_diameter == 0.016 and m.link.inner_diameter == 0.012
+    # Link mass [D] in shared/parameters.md: 7850 pi/4 (0.016^2 - 0.012^2) 0.23 = 0.15882 kg.
+    assert m.link_mass == pytest.approx(7850 * math.pi / 4 * (0.016**2 - 0.012**2) * 0.23)
+    assert m.link_mass == pytest.approx(0.15882, rel=1e-4)
+    # Mass ratio of the real machine r = 0.158 / (3 m_link) = 0.332 (parameters.md).
+    assert m.mass_ratio == pytest.approx(0.332, rel=2e-3)
+
+
+def test_smartlink_loads() -> None:
+    m = load_model("smartlink")
+    assert len(m.pzt) == 3
+    assert m.tip.mass == pytest.approx(0.0132)  # Thesis ch. 4.3: 13.2 g
+
+
+def test_overrides_apply_and_validate() -> None:
+    m = load_model("mmt", ["link.length=0.3", "materials.steel.youngs_modulus=200e9"])
+    assert m.link.length == 0.3
+    assert m.link_material.youngs_modulus == 200e9
+    s = load_model("smartlink", ["pzt.2.center=0.09"])
+    assert s.pzt[1].center == 0.09
+
+
+def test_models_are_frozen() -> None:
+    m = load_model("mmt")
+    with pytest.raises(Exception, match="frozen"):
+        m.link.length = 1.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize(
+    ("override", "fragment"),
+    [
+        ("link.lenght=0.3", "unknown --set key 'link.lenght'"),
+        ("link.length=-1", "link.length"),
+        ("link.length=nan", "link.length"),
+        ("pzt.9.center=1", "pzt.9"),
+        ("nonsense", "dotted.key=value"),
+        ("link.length=", "missing value"),
+        ("link.length.x=1", "link.length"),
+    ],
+)
+def test_bad_overrides_name_the_key(override: str, fragment: str) -> None:
+    model = "smartlink" if override.startswith("pzt") else "mmt"
+    with pytest.raises(ModelFileError, match=fragment.replace(".", r"\.")):
+        load_model(model, [override])
+
+
+def test_incomplete_file_names_missing_key(tmp_path: Path) -> None:
+    raw, _ = load_raw("mmt")
+    del raw["link"]["length"]
+    p = tmp_path / "m.toml"
+    p.write_text(_dump(raw))
+    with pytest.raises(ModelFileError, match="missing key 'link.length'"):
+        load_model(p)
+
+
+def test_unknown_kind_and_missing_file(tmp_path: Path) -> None:
+    p = tmp_path / "m.toml"
+    p.write_text('kind = "robot"\n')
+    with pytest.raises(ModelFileError, match="kind must be one of"):
+        load_model(p)
+    with pytest.raises(ModelFileError, match="neither an embedded model"):
+        load_model(tmp_path / "absent.toml")
+    p.write_text("kind = [unclosed\n")
+    with pytest.raises(ModelFileError, match="not valid TOML"):
+        load_model(p)
+
+
+def test_cli_model_show_json_and_error() -> None:
+    res = run_cli("model", "show", "mmt", "--json", "--set", "link.length=0.25")
+    assert res.exit_code == 0, res.stderr
+    data = json.loads(res.stdout)
+    assert data["link"]["length"] == 0.25
+    assert data == model_to_dict(load_model("mmt", ["link.length=0.25"]))
+    bad = run_cli("model", "show", "mmt", "--set", "link.nope=1")
+    assert bad.exit_code == 2
+    assert "unknown --set key 'link.nope'" in bad.stderr
+    assert "Traceback" not in bad.stderr + bad.stdout
+
+
+def _dump(obj: dict) -> str:
+    """Minimal TOML writer for the test (tables of scalars, arrays of tables)."""
+    lines: list[str] = []
+
+    def scalar(v: object) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, float):
+            return (
+                repr(v) if math.isfinite(v) else ("nan" if v != v else ("inf" if v > 0 else "-inf"))
+            )
+        if isinstance(v, list):
+            return "[" + ", ".join(scalar(x) for x in v) + "]"
+        return str(v)
+
+    def table(prefix: str, d: dict) -> None:
+        simple = {
+            k: v
+            for k, v in d.items()
+            if not isinstance(v, dict)
+            and not (isinstance(v, list) and v and isinstance(v[0], dict))
+        }
+        if prefix:
+            lines.append(f"[{prefix}]")
+        lines.extend(f"{json.dumps(k)} = {scalar(v)}" for k, v in simple.items())
+        for k, v in d.items():
+            if isinstance(v, dict):
+                table(f"{prefix}.{json.dumps(k)}" if prefix else json.dumps(k), v)
+            elif isinstance(v, list) and v and isinstance(v[0], dict):
+                for item in v:
+                    lines.append(f"[[{prefix + '.' if prefix else ''}{json.dumps(k)}]]")
+                    lines.extend(f"{json.dumps(a)} = {scalar(b)}" for a, b in item.items())
+
+    table("", obj)
+    return "\n".join(lines) + "\n"
+
+
+def test_dump_roundtrip() -> None:
+    for name in ("mmt", "smartlink"):
+        raw, _ = load_raw(name)
+        assert tomllib.loads(_dump(raw)) == raw
+
+
+_values = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.integers(-10, 10),
+    st.text(max_size=5),
+    st.booleans(),
+    st.lists(st.floats(-1, 1), max_size=3),
+)
+
+
+@given(
+    model=st.sampled_from(["mmt", "smartlink"]),
+    data=st.data(),
+)
+def test_fuzz_loader_never_crashes(
+    model: str, data: st.DataObject, tmp_path_factory: pytest.TempPathFactory
+) -> None:
+    """Replacing or deleting any leaf gives either a valid model or a ModelFileError."""
+    raw, _ = load_raw(model)
+    leaves: list[tuple[list[str | int], object]] = []
+
+    def walk(path: list[str | int], node: object) -> None:
+        if isinstance(node, dict):
+            for k, v in node.items():
+                walk([*path, k], v)
+        elif isinstance(node, list) and node and isinstance(node[0], dict):
+            for i, v in enumerate(node):
+                walk([*path, i], v)
+        else:
+            leaves.append((path, node))
+
+    walk([], raw)
+    path, _ = data.draw(st.sampled_from(leaves))
+    parent: object = raw
+    for p in path[:-1]:
+        parent = parent[p]  # type: ignore[index]
+    if data.draw(st.booleans()):
+        parent[path[-1]] = data.draw(_values)  # type: ignore[index]
+    else:
+        del parent[path[-1]]  # type: ignore[union-attr, attr-defined]
+    f = tmp_path_factory.mktemp("fuzz") / "m.toml"
+    f.write_text(_dump(raw))
+    try:
+        load_model(f)
+    except ModelFileError as exc:
+        assert str(exc).startswith("model file")
+
+
+@given(text=st.text(max_size=200))
+def test_fuzz_garbage_text(text: str, tmp_path_factory: pytest.TempPathFactory) -> None:
+    f = tmp_path_factory.mktemp("fuzz") / "g.toml"
+    f.write_text(text, encoding="utf-8")
+    try:
+        load_model(f)
+    except ModelFileError:
+        pass

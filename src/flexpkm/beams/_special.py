@@ -1,0 +1,192 @@
+"""Overflow-free building blocks of the Euler–Bernoulli dynamic stiffness formulation.
+
+Everything here is non-dimensional: a uniform segment of length 1 and bending stiffness 1
+vibrating at frequency parameter ``lam = beta L`` with ``beta**4 = omega**2 m / EI``.
+
+Two bases of the solution space of ``w'''' = beta**4 w`` are used (``u = beta xi``):
+
+* ``"krylov"`` — the Krylov–Duncan functions ``S1 = (cosh u + cos u)/2``,
+  ``S2 = (sinh u + sin u)/2``, ``S3 = (cosh u - cos u)/2``, ``S4 = (sinh u - sin u)/2``,
+  evaluated from their power series ``S_i(u) = sum_k u**(4k+i-1)/(4k+i-1)!`` (all terms
+  positive: no cancellation).  Well conditioned for small ``lam`` (they tend to
+  ``1, u, u**2/2, u**3/6``); used for ``lam <= KRYLOV_MAX``.
+* ``"exp"`` — ``cos u, sin u, exp(-u), exp(-(lam - u))``: all bounded by one for any
+  ``lam``, so nothing overflows; used for ``lam > KRYLOV_MAX``.
+
+References
+----------
+F. W. Williams and W. H. Wittrick, "An automatic computational procedure for calculating
+natural frequencies of skeletal structures", Int. J. Mech. Sci. 12 (1970) 781–791.
+J. R. Banerjee, "Dynamic stiffness formulation for structural elements: a general
+approach", Computers & Structures 63 (1997) 101–103 (Bernoulli–Euler matrix).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+#: Largest ``lam`` for which the Krylov (power-series) basis is used.
+KRYLOV_MAX = 4.0
+#: Number of series terms: ``4**(4*N)/(4N)!`` is below 1e-30 for N = 16.
+_N_TERMS = 16
+_INV_FACT = np.array([1.0 / math.factorial(k) for k in range(4 * _N_TERMS + 4)])
+
+
+def krylov(u: NDArray[Any]) -> Array:
+    """Krylov–Duncan functions ``S1..S4`` at ``u`` (``0 <= u <= ~5``).
+
+    Returns
+    -------
+    ndarray, shape (4, *u.shape)
+        ``S1(u), S2(u), S3(u), S4(u)``.  Derivatives are cyclic: ``S1' = S4``,
+        ``S2' = S1``, ``S3' = S2``, ``S4' = S3``.
+    """
+    u = np.asarray(u, dtype=float)
+    u4 = u**4
+    out = np.empty((4, *u.shape))
+    powers = [np.ones_like(u), u, u * u, u * u * u]
+    for i in range(4):
+        acc = np.zeros_like(u)
+        # Horner in u**4 from the highest term down.
+        for k in range(_N_TERMS - 1, -1, -1):
+            acc = acc * u4 + _INV_FACT[4 * k + i]
+        out[i] = acc * powers[i]
+    return out
+
+
+def one_minus_cos_cosh(lam: NDArray[Any]) -> Array:
+    """``1 - cos(lam) cosh(lam)`` for small ``lam`` (``< 1``) without cancellation.
+
+    Uses ``cos x cosh x = sum_k (-4)**k x**(4k) / (4k)!``.
+    """
+    lam = np.asarray(lam, dtype=float)
+    x4 = lam**4
+    acc = np.zeros_like(lam)
+    for k in range(_N_TERMS - 1, 0, -1):
+        acc = acc * x4 - (-4.0) ** k * _INV_FACT[4 * k]
+    # acc now holds sum_{k>=1} c_k x^(4(k-1)); multiply by x^4.
+    return np.asarray(acc * x4, dtype=float)
+
+
+def segment_dsm_terms(lam: NDArray[Any]) -> tuple[Array, Array, Array, Array, Array, Array, Array]:
+    """The six distinct entries of the non-dimensional EB dynamic stiffness matrix.
+
+    The matrix (DOFs ``w1, theta1, w2, theta2``; unit length and stiffness) is::
+
+        [[ f1,  f2,  f3,  f4],
+         [ f2,  f5, -f4,  f6],
+         [ f3, -f4,  f1, -f2],
+         [ f4,  f6, -f2,  f5]]
+
+    with ``f_i = n_i / d``.  Returned are the numerators ``n1..n6`` and the denominator
+    ``d``, all divided by ``cosh(lam)`` (so bounded for any ``lam``); ``d`` has the sign of
+    ``1 - cos(lam) cosh(lam)`` and vanishes at the clamped–clamped frequencies.
+    At ``lam -> 0`` the matrix tends to the static stiffness ``[[12, 6, -12, 6], ...]``.
+
+    References
+    ----------
+    Banerjee (1997), Bernoulli–Euler beam dynamic stiffness matrix.
+    """
+    lam = np.asarray(lam, dtype=float)
+    small = lam < KRYLOV_MAX
+    ls = np.where(small, lam, 1.0)
+    ll = np.where(small, KRYLOV_MAX + 1.0, lam)
+    # --- small lam: Krylov functions (unscaled), then divide by cosh
+    S1, S2, S3, S4 = krylov(ls)
+    ch = S1 + S3
+    n1s = 2.0 * (S1 * S2 - S3 * S4)  # C Sh + S Ch
+    n2s = S2 * S2 - S4 * S4  # S Sh
+    n3s = 2.0 * S2  # S + Sh
+    n4s = 2.0 * S3  # Ch - C
+    n5s = 2.0 * (S2 * S3 - S1 * S4)  # S Ch - C Sh
+    n6s = 2.0 * S4  # Sh - S
+    ds = np.where(ls < 1.0, one_minus_cos_cosh(np.minimum(ls, 1.0)), 1.0 - (S1 - S3) * ch)
+    # --- large lam: scaled by cosh: t = tanh, e = sech
+    c, s = np.cos(ll), np.sin(ll)
+    t = np.tanh(ll)
+    e = np.exp(-ll) * 2.0 / (1.0 + np.exp(-2.0 * ll))  # sech without overflow
+    n1l = c * t + s
+    n2l = s * t
+    n3l = s * e + t
+    n4l = 1.0 - c * e
+    n5l = s - c * t
+    n6l = t - s * e
+    dl = e - c
+
+    def pick(a: Array, b: Array) -> Array:
+        return np.where(small, a / ch, b)
+
+    l2, l3 = lam * lam, lam * lam * lam
+    return (
+        l3 * pick(n1s, n1l),
+        l2 * pick(n2s, n2l),
+        -l3 * pick(n3s, n3l),
+        l2 * pick(n4s, n4l),
+        lam * pick(n5s, n5l),
+        lam * pick(n6s, n6l),
+        pick(ds, dl),
+    )
+
+
+def clamped_count(lam: NDArray[Any]) -> NDArray[np.int64]:
+    """Wittrick–Williams ``J0``: clamped–clamped natural frequencies of a segment below ``lam``.
+
+    ``J0 = i - (1 - (-1)**i sgn(1 - cos lam cosh lam)) / 2`` with ``i = floor(lam / pi)``.
+
+    References
+    ----------
+    Williams & Wittrick (1970), eq. for the Bernoulli–Euler member.
+    """
+    lam = np.asarray(lam, dtype=float)
+    d = segment_dsm_terms(lam)[6]
+    i = np.floor(lam / math.pi).astype(np.int64)
+    sgn = np.sign(d).astype(np.int64)
+    parity = 1 - 2 * (i % 2)
+    return np.asarray(i - (1 - parity * sgn) // 2, dtype=np.int64)
+
+
+def basis(kind: str, u: NDArray[Any], lam: float) -> Array:
+    """Basis functions and their first three ``u``-derivatives.
+
+    Parameters
+    ----------
+    kind : {"krylov", "exp"}
+        Basis (see module docstring).
+    u : array_like
+        ``beta * xi`` with ``0 <= xi <= L`` (so ``0 <= u <= lam``).
+    lam : float
+        ``beta L`` of the segment.
+
+    Returns
+    -------
+    ndarray, shape (4, 4, n)
+        ``out[d, j]`` is the ``d``-th ``u``-derivative of basis function ``j``.
+    """
+    u = np.atleast_1d(np.asarray(u, dtype=float))
+    out = np.empty((4, 4, u.size))
+    if kind == "krylov":
+        S = krylov(u)
+        # derivative order d of S_j is S_{(j - d) mod 4} (0-based cyclic)
+        for d in range(4):
+            for j in range(4):
+                out[d, j] = S[(j - d) % 4]
+        return out
+    c, s = np.cos(u), np.sin(u)
+    e1 = np.exp(-u)
+    e2 = np.exp(-(lam - u))
+    out[0] = (c, s, e1, e2)
+    out[1] = (-s, c, -e1, e2)
+    out[2] = (-c, -s, e1, e2)
+    out[3] = (s, -c, -e1, e2)
+    return out
+
+
+def basis_kind(lam: float) -> str:
+    """The basis used for a segment of frequency parameter ``lam``."""
+    return "krylov" if lam <= KRYLOV_MAX else "exp"

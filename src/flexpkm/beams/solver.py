@@ -1,0 +1,601 @@
+"""Exact free vibration of multi-segment Euler–Bernoulli beams.
+
+Natural frequencies are found with the Wittrick–Williams algorithm on the exact dynamic
+stiffness matrix (DSM) of the assembled beam: the number of natural frequencies below a
+trial frequency is ``J(omega) = sum_s J0_s(omega) + s{K(omega)}`` (clamped–clamped
+frequencies of the segments below ``omega`` plus the number of negative eigenvalues of the
+assembled DSM).  Bisection on ``J`` isolates every root in its own bracket, which is then
+refined with Brent's method on the determinant of the (pole-free, overflow-free) boundary
+and continuity matrix of the per-segment solution coefficients; every root is checked
+against the count on both sides.  Mode shapes come from the null vector of that matrix.
+
+References
+----------
+Thesis ch. 2.1.4 (exact frequency equations of a link with a platform mass, eq. 2.41–2.42)
+and ch. 4.1 (stepped beam).  W. H. Wittrick and F. W. Williams, "A general algorithm for
+computing natural frequencies of elastic structures", Q. J. Mech. Appl. Math. 24 (1971)
+263–284.  R. D. Blevins, *Formulas for Natural Frequency and Mode Shape* (1979), Table 8-1.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import brentq
+
+from flexpkm._validation import check_array, check_int, check_options, readonly
+from flexpkm.beams._special import basis, basis_kind, clamped_count, segment_dsm_terms
+from flexpkm.beams.beam import Beam, EndCondition
+from flexpkm.errors import ConvergenceError, InputError, RootCountError
+
+Array = NDArray[np.float64]
+
+_DEFAULT_OPTIONS: dict[str, Any] = {
+    "rtol": 1e-15,
+    "max_bisections": 200,
+    "check_count": True,
+}
+
+
+# ---------------------------------------------------------------------------------------
+# Dynamic stiffness and counting
+# ---------------------------------------------------------------------------------------
+
+
+def _betas(beam: Beam, omega: float) -> Array:
+    """Wavenumbers beta_s = (omega^2 m_s / EI_s)^(1/4) [1/m] of every segment."""
+    return np.array([math.sqrt(omega) * (s.mass_per_length / s.EI) ** 0.25 for s in beam.segments])
+
+
+def _scales(beam: Beam) -> tuple[float, float]:
+    """Reference length and stiffness used to non-dimensionalise the DSM."""
+    return beam.length, max(s.EI for s in beam.segments)
+
+
+def dynamic_stiffness(beam: Beam, omega: float, *, subdivide: int = 1) -> tuple[Array, int]:
+    """Assembled, non-dimensionalised DSM on the unlocked DOFs and ``sum J0``.
+
+    DOFs are ``(w_i, L theta_i)`` at the segment boundaries (each segment optionally cut
+    into ``subdivide`` equal pieces); the matrix is divided by ``EI_max / L**3``.  This is
+    a congruence transformation of the physical DSM, so its inertia (number of negative
+    eigenvalues) is unchanged.
+
+    Returns
+    -------
+    K : ndarray, shape (n_free, n_free)
+    j0 : int
+        Number of clamped–clamped piece frequencies below ``omega``.
+    """
+    Lr, EIr = _scales(beam)
+    pieces = [s for s in beam.segments for _ in range(subdivide)]
+    lengths = np.array([s.length / subdivide for s in pieces])
+    n = 2 * (len(pieces) + 1)
+    K = np.zeros((n, n))
+    lam = (
+        math.sqrt(omega) * np.array([(s.mass_per_length / s.EI) ** 0.25 for s in pieces]) * lengths
+    )
+    f1, f2, f3, f4, f5, f6, d = segment_dsm_terms(lam)
+    for i, s in enumerate(pieces):
+        a = s.EI / EIr
+        rho = Lr / lengths[i]
+        c3, c2, c1 = a * rho**3, a * rho**2, a * rho
+        k = (
+            np.array(
+                [
+                    [c3 * f1[i], c2 * f2[i], c3 * f3[i], c2 * f4[i]],
+                    [c2 * f2[i], c1 * f5[i], -c2 * f4[i], c1 * f6[i]],
+                    [c3 * f3[i], -c2 * f4[i], c3 * f1[i], -c2 * f2[i]],
+                    [c2 * f4[i], c1 * f6[i], -c2 * f2[i], c1 * f5[i]],
+                ]
+            )
+            / d[i]
+        )
+        K[2 * i : 2 * i + 4, 2 * i : 2 * i + 4] += k
+    w2 = omega * omega
+    locked = set()
+    for node, end in ((0, beam.left), (n - 2, beam.right)):
+        if end.w_locked:
+            locked.add(node)
+        else:
+            K[node, node] += (end.translational_stiffness - w2 * end.mass) * Lr**3 / EIr
+        if end.theta_locked:
+            locked.add(node + 1)
+        else:
+            K[node + 1, node + 1] += (end.rotational_stiffness - w2 * end.rotary_inertia) * Lr / EIr
+    free = [i for i in range(n) if i not in locked]
+    j0 = int(np.sum(clamped_count(lam)))
+    return K[np.ix_(free, free)], j0
+
+
+def _pole_distance(beam: Beam, omega: float, subdivide: int) -> float:
+    lam = _betas(beam, omega) * np.array([s.length for s in beam.segments]) / subdivide
+    return float(np.min(np.abs(segment_dsm_terms(lam)[6])))
+
+
+def count_below(beam: Beam, omega: float) -> int:
+    """Wittrick–Williams count: number of natural frequencies below ``omega`` [rad/s].
+
+    Rigid-body (zero-frequency) modes are included for ``omega > 0``.  Close to a
+    clamped–clamped frequency of a segment the DSM entries are huge and its small
+    eigenvalues inaccurate, so there the count is taken on the same beam with every
+    segment cut into two or three pieces (the count is invariant under subdivision; the
+    poles move).
+
+    References
+    ----------
+    Wittrick & Williams (1971).
+    """
+    if omega <= 0.0:
+        return 0
+    sub = 1
+    for cand in (1, 2, 3):
+        sub = cand
+        if _pole_distance(beam, omega, cand) > 1e-4:
+            break
+    K, j0 = dynamic_stiffness(beam, omega, subdivide=sub)
+    if K.size == 0:
+        return j0
+    ev = np.linalg.eigvalsh(K)
+    return j0 + int(np.sum(ev < 0.0))
+
+
+# ---------------------------------------------------------------------------------------
+# Rigid-body modes
+# ---------------------------------------------------------------------------------------
+
+
+def _rigid_basis(beam: Beam) -> Array:
+    """Coefficients ``(a, b)`` of rigid shapes ``a + b x``, shape (2, n_rigid), mass-normalised."""
+    L = beam.length
+    rows = []
+    if beam.left.translational_stiffness > 0:
+        rows.append([1.0, 0.0])
+    if beam.left.rotational_stiffness > 0:
+        rows.append([0.0, 1.0])
+    if beam.right.translational_stiffness > 0:
+        rows.append([1.0, L])
+    if beam.right.rotational_stiffness > 0:
+        rows.append([0.0, 1.0])
+    if rows:
+        C = np.array(rows)
+        _, sv, vt = np.linalg.svd(C)
+        rank = int(np.sum(sv > 1e-12 * max(1.0, L)))
+        N = vt[rank:].T
+    else:
+        N = np.eye(2)
+    if N.shape[1] == 0:
+        return np.zeros((2, 0))
+    # mass matrix of span{1, x}
+    xn = beam.x_nodes
+    m0 = m1 = m2 = 0.0
+    for s, xa, xb in zip(beam.segments, xn[:-1], xn[1:], strict=True):
+        m = s.mass_per_length
+        m0 += m * (xb - xa)
+        m1 += m * (xb**2 - xa**2) / 2.0
+        m2 += m * (xb**3 - xa**3) / 3.0
+    M = np.array([[m0, m1], [m1, m2]])
+    for end, x in ((beam.left, 0.0), (beam.right, L)):
+        M += end.mass * np.array([[1.0, x], [x, x * x]])
+        M[1, 1] += end.rotary_inertia
+    if N.shape[1] == 2:
+        # translation, then rotation about the centre of mass (Gram–Schmidt on 1, x)
+        N = np.eye(2)
+    out = np.zeros((2, N.shape[1]))
+    for j in range(N.shape[1]):
+        v = N[:, j].copy()
+        for i in range(j):
+            v -= (out[:, i] @ M @ v) * out[:, i]
+        v /= math.sqrt(v @ M @ v)
+        # sign: positive slope if it has one, else positive value
+        key = v[1] if abs(v[1]) * L > 1e-12 * abs(v[0]) else v[0]
+        out[:, j] = v if key > 0 else -v
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Boundary / continuity matrix of the segment coefficients
+# ---------------------------------------------------------------------------------------
+
+
+def _coefficient_matrix(beam: Beam, omega: float, kinds: tuple[str, ...]) -> Array:
+    """Square matrix A(omega) with A c = 0 for the 4 coefficients per segment.
+
+    Rows: two left-end conditions, four continuity conditions per interior node (w, w',
+    EI w'', EI w'''), two right-end conditions; each row divided by a positive factor
+    (EI beta^d) so that the entries are O(1).  Its zeros are exactly the natural
+    frequencies and it has no poles.
+    """
+    ns = beam.n_segments
+    betas = _betas(beam, omega)
+    A = np.zeros((4 * ns, 4 * ns))
+    w2 = omega * omega
+    B0 = []
+    B1 = []
+    for i, s in enumerate(beam.segments):
+        lam = betas[i] * s.length
+        B0.append(basis(kinds[i], np.array([0.0]), lam)[:, :, 0])
+        B1.append(basis(kinds[i], np.array([lam]), lam)[:, :, 0])
+    row = 0
+    # left end, segment 0 at xi = 0
+    s0, b = beam.segments[0], betas[0]
+    e = beam.left
+    if e.w_locked:
+        A[row, 0:4] = B0[0][0]
+    else:
+        A[row, 0:4] = (
+            B0[0][3] + (e.translational_stiffness - w2 * e.mass) / (s0.EI * b**3) * B0[0][0]
+        )
+    row += 1
+    if e.theta_locked:
+        A[row, 0:4] = B0[0][1]
+    else:
+        A[row, 0:4] = (
+            -B0[0][2] + (e.rotational_stiffness - w2 * e.rotary_inertia) / (s0.EI * b) * B0[0][1]
+        )
+    row += 1
+    for i in range(ns - 1):
+        sl, sr = beam.segments[i], beam.segments[i + 1]
+        bl, br = betas[i], betas[i + 1]
+        for dd in range(4):
+            kl = sl.EI if dd >= 2 else 1.0
+            kr = sr.EI if dd >= 2 else 1.0
+            ratio = (kr * br**dd) / (kl * bl**dd)
+            A[row, 4 * i : 4 * i + 4] = B1[i][dd]
+            A[row, 4 * i + 4 : 4 * i + 8] = -ratio * B0[i + 1][dd]
+            row += 1
+    # right end, last segment at xi = L
+    sn, b = beam.segments[-1], betas[-1]
+    e = beam.right
+    c = 4 * (ns - 1)
+    if e.w_locked:
+        A[row, c : c + 4] = B1[-1][0]
+    else:
+        A[row, c : c + 4] = (
+            -B1[-1][3] + (e.translational_stiffness - w2 * e.mass) / (sn.EI * b**3) * B1[-1][0]
+        )
+    row += 1
+    if e.theta_locked:
+        A[row, c : c + 4] = B1[-1][1]
+    else:
+        A[row, c : c + 4] = (
+            B1[-1][2] + (e.rotational_stiffness - w2 * e.rotary_inertia) / (sn.EI * b) * B1[-1][1]
+        )
+    return A
+
+
+def _kinds_at(beam: Beam, omega: float) -> tuple[str, ...]:
+    lam = _betas(beam, omega) * np.array([s.length for s in beam.segments])
+    return tuple(basis_kind(float(v)) for v in lam)
+
+
+# ---------------------------------------------------------------------------------------
+# Result
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class BeamModes:
+    """Natural frequencies and mass-normalised mode shapes of a :class:`Beam`.
+
+    Attributes
+    ----------
+    omega : ndarray, shape (n_modes,)
+        Flexible natural frequencies [rad/s], ascending (rigid-body modes excluded).
+    rigid_modes : int
+        Number of zero-frequency (rigid-body) modes; shapes via :meth:`rigid_shapes`.
+    beam : Beam
+        The beam solved.
+
+    Notes
+    -----
+    Mode shapes are normalised so that
+    ``int m phi_i phi_j dx + sum_ends (M phi_i phi_j + J phi_i' phi_j') = delta_ij``
+    [phi in kg^-1/2].  Sign convention: the first of ``phi(L), L phi'(L), L^2 phi''(L),
+    L^3 phi'''(L)`` whose magnitude exceeds 1e-8 of the largest of them is positive (for a
+    cantilever: the tip displacement is positive).  Array contract: shapes evaluated at
+    ``n_points`` points are ``(n_points, n_modes)``.
+
+    References
+    ----------
+    Thesis eq. (2.37)–(2.42); Blevins (1979) Table 8-1.
+    """
+
+    omega: NDArray[np.float64]
+    rigid_modes: int
+    beam: Beam
+    _coef: NDArray[np.float64] = field(repr=False)
+    _beta: NDArray[np.float64] = field(repr=False)
+    _kinds: tuple[tuple[str, ...], ...] = field(repr=False)
+    _rigid: NDArray[np.float64] = field(repr=False)
+
+    @property
+    def n_modes(self) -> int:
+        """Number of flexible modes."""
+        return int(self.omega.size)
+
+    @property
+    def freq_hz(self) -> NDArray[np.float64]:
+        """Flexible natural frequencies [Hz]."""
+        return readonly(self.omega / (2.0 * math.pi))
+
+    def _points(self, x: ArrayLike) -> Array:
+        xa = check_array("x", x)
+        xa = np.atleast_1d(xa).astype(float).ravel()
+        L = self.beam.length
+        tol = 1e-12 * L
+        if np.any(xa < -tol) or np.any(xa > L + tol):
+            raise InputError(f"x must lie in [0, {L:g}] m, got values in [{xa.min()}, {xa.max()}]")
+        return np.asarray(np.clip(xa, 0.0, L), dtype=float)
+
+    def derivatives(self, x: ArrayLike) -> NDArray[np.float64]:
+        """Mode shapes and their first three x-derivatives at points ``x`` [m].
+
+        Returns
+        -------
+        ndarray, shape (4, n_points, n_modes)
+            ``[phi, phi', phi'', phi''']`` in kg^-1/2 m^-d.
+        """
+        xa = self._points(x)
+        xn = self.beam.x_nodes
+        ns = self.beam.n_segments
+        idx = np.clip(np.searchsorted(xn, xa, side="right") - 1, 0, ns - 1)
+        out = np.zeros((4, xa.size, self.n_modes))
+        for s in range(ns):
+            mask = idx == s
+            if not np.any(mask):
+                continue
+            xi = xa[mask] - xn[s]
+            L_s = self.beam.segments[s].length
+            for k in range(self.n_modes):
+                b = self._beta[k, s]
+                B = basis(self._kinds[k][s], b * xi, b * L_s)  # (4, 4, n)
+                vals = np.einsum("j,djn->dn", self._coef[k, s], B)
+                out[:, mask, k] = vals * (b ** np.arange(4))[:, None]
+        return readonly(out)
+
+    def evaluate(self, x: ArrayLike, derivative: int = 0) -> NDArray[np.float64]:
+        """Mode shapes (or derivative ``0..3``) at ``x`` [m], shape ``(n_points, n_modes)``."""
+        d = check_int("derivative", derivative, lo=0, hi=3)
+        return readonly(np.array(self.derivatives(x)[d]))
+
+    def rigid_shapes(self, x: ArrayLike, derivative: int = 0) -> NDArray[np.float64]:
+        """Mass-normalised rigid shapes ``a + b x`` at ``x``, shape ``(n_points, rigid_modes)``.
+
+        With two rigid modes (free–free) the first is the translation and the second the
+        rotation about the centre of mass.
+        """
+        d = check_int("derivative", derivative, lo=0, hi=3)
+        xa = self._points(x)
+        a, b = self._rigid
+        if d == 0:
+            out = a[None, :] + xa[:, None] * b[None, :]
+        elif d == 1:
+            out = np.broadcast_to(b[None, :], (xa.size, b.size)).copy()
+        else:
+            out = np.zeros((xa.size, b.size))
+        return readonly(out)
+
+    def count_below(self, omega: float) -> int:
+        """Wittrick–Williams count of natural frequencies below ``omega`` [rad/s] (incl. rigid)."""
+        return count_below(self.beam, float(omega))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (frequencies and the beam)."""
+        return {
+            "omega_rad_s": self.omega.tolist(),
+            "freq_hz": self.freq_hz.tolist(),
+            "rigid_modes": self.rigid_modes,
+            "beam": self.beam.to_dict(),
+        }
+
+    def plot(self, ax: Any = None, *, n_points: int = 201) -> Any:
+        """Plot the mode shapes along the beam (matplotlib, imported lazily)."""
+        if ax is None:
+            from flexpkm.plotting import new_figure
+
+            _, ax = new_figure()
+        x = np.linspace(0.0, self.beam.length, n_points)
+        phi = self.evaluate(x)
+        for k in range(self.n_modes):
+            ax.plot(x, phi[:, k], label=f"mode {k + 1}: {self.freq_hz[k]:.4g} Hz")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("phi [kg^-1/2]")
+        ax.legend()
+        return ax
+
+
+# ---------------------------------------------------------------------------------------
+# Solver
+# ---------------------------------------------------------------------------------------
+
+
+def _gauss(n: int) -> tuple[Array, Array]:
+    x, w = np.polynomial.legendre.leggauss(n)
+    return x, w
+
+
+def solve_modes(
+    beam: Beam, n_modes: int, *, options: Mapping[str, Any] | None = None, **kwargs: Any
+) -> BeamModes:
+    """Natural frequencies and mass-normalised mode shapes of a multi-segment beam.
+
+    Parameters
+    ----------
+    beam : Beam
+        The beam.
+    n_modes : int
+        Number of flexible modes wanted (>= 1); rigid-body modes are reported separately.
+    options : mapping, optional
+        ``rtol`` (Brent relative tolerance, default 1e-15), ``max_bisections``
+        (default 200), ``check_count`` (verify every root with the WW count, default True).
+
+    Returns
+    -------
+    BeamModes
+
+    Raises
+    ------
+    RootCountError
+        If a root does not agree with the Wittrick–Williams count.
+    ConvergenceError
+        If two frequencies cannot be separated by bisection.
+
+    References
+    ----------
+    Wittrick & Williams (1971); thesis ch. 2.1.4, eq. (2.41)–(2.42).
+    """
+    if kwargs:
+        raise TypeError(f"solve_modes() got unexpected keyword argument(s): {', '.join(kwargs)}")
+    if not isinstance(beam, Beam):
+        raise InputError(f"beam must be a Beam, got {type(beam).__name__}")
+    n_modes = check_int("n_modes", n_modes, lo=1, hi=1000)
+    opts = check_options(
+        "options", dict(options) if options is not None else None, _DEFAULT_OPTIONS
+    )
+    rigid = _rigid_basis(beam)
+    n_rigid = rigid.shape[1]
+    target = n_rigid + n_modes
+
+    def J(w: float) -> int:
+        return count_below(beam, w)
+
+    # an upper bound
+    L = beam.length
+    EIm = float(np.mean([s.EI for s in beam.segments]))
+    mm = float(np.mean([s.mass_per_length for s in beam.segments]))
+    w_hi = ((target + 1) * math.pi / L) ** 2 * math.sqrt(EIm / mm)
+    c_hi = J(w_hi)
+    for _ in range(200):
+        if c_hi >= target:
+            break
+        w_hi *= 2.0
+        c_hi = J(w_hi)
+    else:  # pragma: no cover - physically impossible for finite springs
+        raise ConvergenceError(f"could not bracket {target} natural frequencies")
+    # isolate every root with index n_rigid+1 .. target
+    brackets: list[tuple[float, float, int]] = []  # (lo, hi, index k) with J(lo)=k-1, J(hi)=k
+    stack: list[tuple[float, int, float, int, int]] = [(0.0, n_rigid, w_hi, c_hi, 0)]
+    max_bis = int(opts["max_bisections"])
+    while stack:
+        lo, clo, hi, chi, depth = stack.pop()
+        if clo >= target or chi == clo:
+            continue
+        if chi - clo == 1:
+            brackets.append((lo, hi, chi))
+            continue
+        if depth > max_bis:
+            raise ConvergenceError(
+                f"natural frequencies {clo + 1}..{chi} could not be separated near "
+                f"{hi:.17g} rad/s (repeated or nearly repeated roots)"
+            )
+        mid = 0.5 * (lo + hi)
+        cmid = J(mid)
+        stack.append((mid, cmid, hi, chi, depth + 1))
+        stack.append((lo, clo, mid, cmid, depth + 1))
+    brackets.sort(key=lambda t: t[2])
+    omegas = np.zeros(n_modes)
+    coefs = np.zeros((n_modes, beam.n_segments, 4))
+    betas = np.zeros((n_modes, beam.n_segments))
+    kinds_all: list[tuple[str, ...]] = []
+    rtol = float(opts["rtol"])
+    for lo, hi, k in brackets:
+        # shrink so that hi/lo <= 1.5 (one basis per segment suits the whole bracket)
+        for _ in range(max_bis):
+            if lo > 0 and hi <= 1.5 * lo:
+                break
+            mid = 0.5 * (lo + hi)
+            if J(mid) >= k:
+                hi = mid
+            else:
+                lo = mid
+        kinds = _kinds_at(beam, hi)
+
+        def f(w: float, kinds: tuple[str, ...] = kinds) -> float:
+            return float(np.linalg.det(_coefficient_matrix(beam, w, kinds)))
+
+        flo, fhi = f(lo), f(hi)
+        if flo == 0.0:
+            root = lo
+        elif fhi == 0.0:
+            root = hi
+        elif flo * fhi > 0:
+            raise RootCountError(
+                f"mode {k}: the characteristic determinant does not change sign in "
+                f"[{lo:.17g}, {hi:.17g}] rad/s although the Wittrick–Williams count says "
+                "one root lies there"
+            )
+        else:
+            root = float(brentq(f, lo, hi, xtol=1e-300, rtol=rtol, maxiter=500))
+        if opts["check_count"]:
+            eps = 1e-10
+            below = J(max(lo, root * (1 - eps))) if root * (1 - eps) > lo else k - 1
+            above = J(min(hi, root * (1 + eps)))
+            if below != k - 1 or above != k:
+                raise RootCountError(
+                    f"root {root:.17g} rad/s was meant to be natural frequency number {k} but "
+                    f"the Wittrick–Williams count gives {below} below and {above} above it"
+                )
+        i = k - n_rigid - 1
+        omegas[i] = root
+        A = _coefficient_matrix(beam, root, kinds)
+        _, _, vt = np.linalg.svd(A)
+        c = vt[-1].reshape(beam.n_segments, 4)
+        coefs[i] = c
+        betas[i] = _betas(beam, root)
+        kinds_all.append(kinds)
+    result = BeamModes(
+        omega=readonly(omegas),
+        rigid_modes=n_rigid,
+        beam=beam,
+        _coef=coefs,
+        _beta=betas,
+        _kinds=tuple(kinds_all),
+        _rigid=readonly(rigid),
+    )
+    # mass normalisation and sign convention
+    coefs = _normalise(result)
+    coefs.setflags(write=False)
+    betas.setflags(write=False)
+    return BeamModes(
+        omega=result.omega,
+        rigid_modes=n_rigid,
+        beam=beam,
+        _coef=coefs,
+        _beta=betas,
+        _kinds=result._kinds,
+        _rigid=result._rigid,
+    )
+
+
+def _normalise(modes: BeamModes) -> Array:
+    beam = modes.beam
+    xn = beam.x_nodes
+    norm2 = np.zeros(modes.n_modes)
+    for s, seg in enumerate(beam.segments):
+        lam_max = float(np.max(modes._beta[:, s])) * seg.length
+        xg, wg = _gauss(24 + int(lam_max))
+        x = xn[s] + (xg + 1.0) * 0.5 * seg.length
+        x = np.clip(x, xn[s], xn[s + 1])
+        phi = modes.evaluate(x)
+        norm2 += seg.mass_per_length * 0.5 * seg.length * (wg @ (phi * phi))
+    ends = modes.derivatives(np.array([0.0, beam.length]))
+    for j, end in enumerate((beam.left, beam.right)):
+        norm2 += end.mass * ends[0, j] ** 2 + end.rotary_inertia * ends[1, j] ** 2
+    scale = 1.0 / np.sqrt(norm2)
+    L = beam.length
+    tip = ends[:, 1, :] * (L ** np.arange(4))[:, None]  # (4, n_modes)
+    for k in range(modes.n_modes):
+        v = tip[:, k]
+        big = np.abs(v) > 1e-8 * np.max(np.abs(v))
+        first = int(np.argmax(big))
+        if v[first] < 0:
+            scale[k] = -scale[k]
+    return np.array(modes._coef * scale[:, None, None])
+
+
+__all__ = ["BeamModes", "EndCondition", "count_below", "dynamic_stiffness", "solve_modes"]

@@ -468,7 +468,7 @@ def solve_modes(
     L = beam.length
     EIm = float(np.mean([s.EI for s in beam.segments]))
     mm = float(np.mean([s.mass_per_length for s in beam.segments]))
-    w_hi = ((target + 1) * math.pi / L) ** 2 * math.sqrt(EIm / mm)
+    w_hi = 1.0813 * ((target + 1) * math.pi / L) ** 2 * math.sqrt(EIm / mm)
     c_hi = J(w_hi)
     for _ in range(200):
         if c_hi >= target:
@@ -519,6 +519,17 @@ def solve_modes(
             return float(np.linalg.det(_coefficient_matrix(beam, w, kinds)))
 
         flo, fhi = f(lo), f(hi)
+        if flo * fhi > 0:
+            # the root may sit on a bracket end to rounding: widen by a hair if the count
+            # allows it
+            for _ in range(3):
+                lo2, hi2 = lo * (1 - 1e-9), hi * (1 + 1e-9)
+                if J(hi2) == k:
+                    hi, fhi = hi2, f(hi2)
+                if lo2 > 0 and J(lo2) == k - 1:
+                    lo, flo = lo2, f(lo2)
+                if flo * fhi <= 0:
+                    break
         if flo == 0.0:
             root = lo
         elif fhi == 0.0:

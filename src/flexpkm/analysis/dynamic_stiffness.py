@@ -1,0 +1,324 @@
+"""Cartesian FRF matrix and dynamic stiffness at an output point (e.g. the TCP).
+
+Two routes to the same receptance ``H(omega)`` (displacement per force):
+
+* :func:`frf_modal` — modal superposition, thesis eq. (3.2):
+  ``H(w) = sum_r  c_r c_rᵀ / (omega_r^2 - w^2 + 2 i zeta_r omega_r w)`` with
+  ``c_r = P phi_r`` (``P`` selects the point's dofs), plus optionally the residual
+  (static) compliance of the truncated modes ``P (K^-1 - sum_r phi_r phi_rᵀ / omega_r^2) Pᵀ``;
+  vectorised over frequencies (no Python loop);
+* :func:`frf_direct` — direct harmonic solution of ``(K - w^2 M + i w C) X = Pᵀ``,
+  thesis eq. (3.3), one sparse LU per frequency, with ``C`` from the discrete dashpots
+  plus Rayleigh ``alpha M + beta K``.
+
+The minimum dynamic stiffness in direction ``d`` is ``1 / max_w |H_dd(w)|`` (thesis
+section 3.1).
+
+References
+----------
+Thesis ch. 3.1, eqs. (3.2)-(3.3) and Figs 3.8-3.16 (prototype TCP FRFs).
+D. J. Ewins, Modal Testing: Theory, Practice and Application, 2nd ed., Research Studies
+Press 2000, section 2.6 (receptance by modal summation, residual terms).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import ArrayLike, NDArray
+
+from flexpkm._validation import check_array, check_no_kwargs, readonly
+from flexpkm.analysis.modal import ModalResult
+from flexpkm.errors import InputError
+from flexpkm.fem.assembly import FEModel
+
+__all__ = ["FRFResult", "frf_direct", "frf_modal"]
+
+Array = NDArray[np.float64]
+CArray = NDArray[np.complex128]
+
+_LABELS = ("x", "y", "z", "rx", "ry", "rz")
+
+
+@dataclass(frozen=True)
+class FRFResult:
+    """Receptance matrix at an output point (frozen; arrays read-only).
+
+    Attributes
+    ----------
+    omega : ndarray (n_freq,)
+        Angular frequencies [rad/s].
+    H : ndarray (n_out, n_in, n_freq), complex
+        Receptance [m/N; rad/(N m) for rotations]; rows/columns ``x, y, z`` (and
+        ``rx, ry, rz`` when 6×6), global axes, collocated force and response.
+    labels : tuple of str
+        Direction of each row/column.
+    modes_hz : ndarray (n_modes,)
+        Natural frequencies used (modal route) or found (direct route, if given) [Hz].
+    method : str
+        ``"modal"`` or ``"direct"``.
+    point : str
+        Output point name.
+    """
+
+    omega: Array
+    H: CArray
+    labels: tuple[str, ...]
+    modes_hz: Array
+    method: str
+    point: str
+
+    @property
+    def freq_hz(self) -> Array:
+        """Frequencies [Hz]."""
+        return readonly(self.omega / (2.0 * np.pi))
+
+    def min_dynamic_stiffness(self) -> dict[str, float]:
+        """Minimum dynamic stiffness per direction ``1 / max_w |H_dd|`` [N/m or N m/rad].
+
+        References
+        ----------
+        Thesis section 3.1.
+        """
+        mag = np.abs(np.diagonal(self.H, axis1=0, axis2=1))  # (n_freq, n)
+        peak = mag.max(axis=0)
+        return {
+            lab: float(1.0 / p) if p > 0 else float("inf")
+            for lab, p in zip(self.labels, peak, strict=True)
+        }
+
+    def compliance_peaks(self, *, rel_height: float = 0.05) -> dict[str, list[tuple[float, float]]]:
+        """Local maxima of ``|H_dd|`` per direction as ``(freq_hz, |H| [m/N])``, highest first.
+
+        Peaks lower than ``rel_height`` times the direction's highest peak are dropped.
+        """
+        out: dict[str, list[tuple[float, float]]] = {}
+        f = self.freq_hz
+        for i, lab in enumerate(self.labels):
+            m = np.abs(self.H[i, i])
+            if m.size < 3:
+                out[lab] = [(float(f[int(np.argmax(m))]), float(m.max()))] if m.size else []
+                continue
+            inner = np.flatnonzero((m[1:-1] > m[:-2]) & (m[1:-1] >= m[2:])) + 1
+            cand: list[int] = [int(k) for k in inner]
+            if m[0] > m[1]:
+                cand.append(0)
+            if m[-1] > m[-2]:
+                cand.append(m.size - 1)
+            top = m.max()
+            peaks = sorted(
+                ((float(f[k]), float(m[k])) for k in cand if m[k] >= rel_height * top),
+                key=lambda p: -p[1],
+            )
+            out[lab] = peaks
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON layout of ``flexpkm frf --json`` (issue 3 item 5)."""
+        H: dict[str, dict[str, list[float]]] = {}
+        for i, a in enumerate(self.labels):
+            for j, b in enumerate(self.labels):
+                key = a + b if len(a) == 1 and len(b) == 1 else f"{a},{b}"
+                H[key] = {"re": self.H[i, j].real.tolist(), "im": self.H[i, j].imag.tolist()}
+        kmin = self.min_dynamic_stiffness()
+        return {
+            "freq_hz": self.freq_hz.tolist(),
+            "H": H,
+            "modes_hz": self.modes_hz.tolist(),
+            "min_dynamic_stiffness_N_per_m": {k: kmin[k] for k in self.labels if len(k) == 1},
+            "min_dynamic_stiffness": kmin,
+            "method": self.method,
+            "point": self.point,
+        }
+
+    def plot(self, ax: Any = None, *, directions: Sequence[str] | None = None) -> Any:
+        """Plot ``|H_dd|`` [m/N] against frequency [Hz] on log axes (Figs 3.8-3.14 style)."""
+        from flexpkm.plotting import new_figure
+
+        if ax is None:
+            _, ax = new_figure()
+        dirs = (
+            list(directions) if directions is not None else [d for d in self.labels if len(d) == 1]
+        )
+        f = self.freq_hz
+        for d in dirs:
+            if d not in self.labels:
+                raise InputError(f"direction must be one of {', '.join(self.labels)}, got {d!r}")
+            i = self.labels.index(d)
+            ax.semilogy(f, np.abs(self.H[i, i]), label=f"H_{d}{d}")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("receptance |H| [m/N]")
+        ax.set_title(f"{self.point}: direct receptance ({self.method})")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+        return ax
+
+
+def _omega(omega: ArrayLike) -> Array:
+    w = check_array("omega", omega, ndim=1, lo=0.0)
+    if w.size == 0:
+        raise InputError("omega must contain at least one frequency [rad/s]")
+    return w
+
+
+def _selection(fe: FEModel, point: str, rotations: bool) -> tuple[sp.csr_matrix, tuple[str, ...]]:
+    nd = 6 if rotations else 3
+    return fe.point_matrix(point, dofs=nd), _LABELS[:nd]
+
+
+def frf_modal(
+    modal: ModalResult,
+    omega: ArrayLike,
+    *,
+    point: str = "tcp",
+    rotations: bool = False,
+    residual: bool = False,
+    **kwargs: Any,
+) -> FRFResult:
+    """Receptance at ``point`` by modal superposition (thesis eq. 3.2).
+
+    Parameters
+    ----------
+    modal : ModalResult
+        Modes (and modal damping ``modal.zeta``) from
+        :func:`~flexpkm.analysis.modal.modal_analysis`.
+    omega : array_like (n_freq,)
+        Angular frequencies [rad/s] (>= 0).
+    point : str
+        Output point of the frame (default ``"tcp"``).
+    rotations : bool
+        ``False``: 3×3 translational; ``True``: 6×6 with rotations.
+    residual : bool
+        Add the static residual compliance of the truncated modes (needs a supported
+        structure).
+
+    Returns
+    -------
+    FRFResult
+        ``H`` of shape ``(n, n, n_freq)``, ``n = 3`` or ``6``.
+
+    References
+    ----------
+    Thesis eq. (3.2); Ewins (2000) section 2.6.
+    """
+    check_no_kwargs("frf_modal", kwargs)
+    if not isinstance(modal, ModalResult):
+        raise InputError(f"modal must be a ModalResult, got {type(modal).__name__}")
+    w = _omega(omega)
+    fe = modal.fe
+    P, labels = _selection(fe, point, rotations)
+    Cm = np.asarray(P @ modal.shapes)  # (n, n_modes)
+    wr, zr = modal.omega, modal.zeta
+    den = wr[:, None] ** 2 - w[None, :] ** 2 + 2j * (zr * wr)[:, None] * w[None, :]  # (m, f)
+    H = np.einsum("ir,jr,rf->ijf", Cm, Cm, 1.0 / den, optimize=True)
+    if modal.rigid_modes:
+        if residual:
+            raise InputError(
+                "residual compliance needs a supported structure; this model has "
+                f"{modal.rigid_modes} rigid-body/mechanism mode(s)"
+            )
+        Rm = np.asarray(P @ modal.rigid_shapes)
+        with np.errstate(divide="ignore"):
+            rig = np.where(w > 0, -1.0 / np.where(w > 0, w, 1.0) ** 2, -np.inf)
+        H = H + np.einsum("ir,jr,f->ijf", Rm, Rm, rig)
+    if residual:
+        static = fe.static_compliance(point, dofs=len(labels))
+        trunc = np.einsum("ir,jr,r->ij", Cm, Cm, 1.0 / wr**2)
+        H = H + (static - trunc)[:, :, None]
+    return FRFResult(
+        omega=w,
+        H=readonly(np.ascontiguousarray(H, dtype=complex)),
+        labels=labels,
+        modes_hz=modal.freq_hz,
+        method="modal",
+        point=point,
+    )
+
+
+def frf_direct(
+    fe: FEModel,
+    omega: ArrayLike,
+    *,
+    point: str = "tcp",
+    rotations: bool = False,
+    rayleigh: tuple[float, float] | None = None,
+    modes_hz: ArrayLike | None = None,
+    **kwargs: Any,
+) -> FRFResult:
+    """Receptance at ``point`` by direct harmonic solution (thesis eq. 3.3).
+
+    Solves ``(K - w^2 M + i w C) X = Pᵀ`` with a sparse LU per frequency, where ``C`` is
+    the frame's discrete damping (joint and support dashpots) plus Rayleigh damping
+    ``alpha M + beta K``.  Modal damping ratios cannot be represented here; for a like-for-
+    like comparison with :func:`frf_modal` use Rayleigh damping in both.
+
+    Parameters
+    ----------
+    fe : FEModel
+    omega : array_like (n_freq,)
+        Angular frequencies [rad/s].
+    point : str
+        Output point name.
+    rotations : bool
+        6×6 instead of 3×3.
+    rayleigh : (alpha, beta), optional
+        Rayleigh coefficients [1/s, s].
+    modes_hz : array_like, optional
+        Natural frequencies to record in the result (e.g. from a modal analysis) [Hz].
+
+    Returns
+    -------
+    FRFResult
+
+    Raises
+    ------
+    InputError
+        When ``K - w^2 M + i w C`` is singular at a requested frequency (an undamped
+        resonance, or ``w = 0`` with rigid-body modes).
+
+    References
+    ----------
+    Thesis eq. (3.3).
+    """
+    check_no_kwargs("frf_direct", kwargs)
+    if not isinstance(fe, FEModel):
+        raise InputError(f"fe must be an FEModel, got {type(fe).__name__}")
+    w = _omega(omega)
+    P, labels = _selection(fe, point, rotations)
+    K = fe.K.tocsc().astype(complex)
+    M = fe.M.tocsc().astype(complex)
+    C = fe.C.tocsc().astype(complex)
+    if rayleigh is not None:
+        if len(rayleigh) != 2 or min(rayleigh) < 0:
+            raise InputError(f"rayleigh must be (alpha, beta) >= 0, got {rayleigh!r}")
+        C = C + float(rayleigh[0]) * M + float(rayleigh[1]) * K
+    rhs = P.T.toarray().astype(complex)
+    Pd = P.toarray()
+    H = np.empty((len(labels), len(labels), w.size), dtype=complex)
+    for k, wk in enumerate(w):
+        A = (K - wk**2 * M + 1j * wk * C).tocsc()
+        try:
+            lu = spla.splu(A)
+            X = lu.solve(rhs)
+        except RuntimeError:
+            raise InputError(
+                f"dynamic stiffness is singular at omega = {wk:.6g} rad/s (undamped resonance "
+                "or rigid-body motion at omega = 0)"
+            ) from None
+        if not np.all(np.isfinite(X)):
+            raise InputError(f"dynamic stiffness is singular at omega = {wk:.6g} rad/s")
+        H[:, :, k] = Pd @ X
+    mh = np.zeros(0) if modes_hz is None else check_array("modes_hz", modes_hz, ndim=1)
+    return FRFResult(
+        omega=w,
+        H=readonly(H),
+        labels=labels,
+        modes_hz=readonly(np.array(mh, dtype=float)),
+        method="direct",
+        point=point,
+    )

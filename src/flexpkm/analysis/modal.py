@@ -1,0 +1,416 @@
+"""Modal analysis of an assembled frame: sparse shift-invert with a Sturm-count check.
+
+``K phi = omega^2 M phi`` is solved for the lowest modes by Lanczos in shift-invert mode
+(:func:`scipy.sparse.linalg.eigsh` with ``sigma``).  Every solve is verified with the
+Sturm sequence property: the number of eigenvalues below a shift ``s`` equals the number
+of negative pivots of an LDLᵀ factorisation of ``K - s M`` (Sylvester's law of inertia), so
+no mode is missed.  Rigid-body and mechanism modes (released by joints) are counted the
+same way and reported separately.
+
+References
+----------
+K.-J. Bathe, Finite Element Procedures, Prentice Hall 1996, sections 11.4.3 (Sturm
+sequence check) and 11.6 (subspace/Lanczos with shifting).  Thesis ch. 3.1, eq. (3.2)
+(modal superposition of the FRF) and ch. 3.2.3 (modal damping identified by EMA).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import ArrayLike, NDArray
+
+from flexpkm._validation import check_array, check_int, check_no_kwargs, check_options, readonly
+from flexpkm.errors import ConvergenceError, InputError, RootCountError
+from flexpkm.fem.assembly import FEModel
+
+__all__ = ["ModalResult", "mac", "modal_analysis", "sturm_count"]
+
+Array = NDArray[np.float64]
+
+_OPTIONS: dict[str, Any] = {
+    "check": True,  # Sturm-count verification
+    "rigid_tol": 1e-8,  # eigenvalues below rigid_tol * lambda_scale are rigid-body modes
+    "sturm": "auto",  # "sparse" (LU inertia), "dense" (scipy.linalg.ldl), "auto"
+    "dense_below": 300,  # use dense eigh for models with fewer dofs (exact, fast)
+    "tol": 0.0,  # eigsh tolerance (0 = machine precision)
+}
+
+
+def _lambda_scale(fe: FEModel) -> float:
+    dk = np.abs(fe.K.diagonal())
+    dm = np.abs(fe.M.diagonal())
+    ok = (dm > 0) & (dk > 0)
+    if not np.any(ok):
+        return 1.0
+    return float(np.median(dk[ok] / dm[ok]))
+
+
+def sturm_count(
+    K: sp.spmatrix | Array, M: sp.spmatrix | Array, shift: float, *, method: str = "auto"
+) -> int:
+    """Number of eigenvalues of ``K x = lam M x`` below ``shift`` (``lam`` in [rad^2/s^2]).
+
+    Counts the negative pivots of an LDLᵀ factorisation of ``K - shift M``.  ``sparse``
+    uses SuperLU with symmetric (diagonal) pivoting and a symmetric ordering, whose
+    ``U`` diagonal then holds the LDLᵀ pivots; ``dense`` uses ``scipy.linalg.ldl``
+    (Bunch-Kaufman) and counts negative eigenvalues of the block-diagonal factor.
+    ``auto`` tries sparse and falls back to dense when the ordering was not symmetric.
+
+    References
+    ----------
+    Bathe (1996), section 11.4.3; J. R. Bunch, L. Kaufman, Math. Comp. 31 (1977) 163-179.
+    """
+    A = sp.csc_matrix(K) - shift * sp.csc_matrix(M)
+    n = A.shape[0]
+    if method in ("auto", "sparse"):
+        try:
+            lu = spla.splu(
+                A.tocsc(),
+                permc_spec="MMD_AT_PLUS_A",
+                diag_pivot_thresh=0.0,
+                options={"SymmetricMode": True},
+            )
+            if np.array_equal(lu.perm_r, lu.perm_c):
+                d = lu.U.diagonal()
+                if np.all(np.isfinite(d)) and np.all(d != 0):
+                    return int(np.count_nonzero(d < 0))
+        except RuntimeError:
+            pass
+        if method == "sparse":
+            raise ConvergenceError(
+                "sparse LDL^T inertia failed (zero pivot or row pivoting); use method='dense'"
+            )
+    if n > 6000:
+        raise ConvergenceError(f"dense Sturm count refused for {n} dofs (> 6000)")
+    _, D, _ = sla.ldl(A.toarray(), lower=True, hermitian=True)
+    return int(np.count_nonzero(np.linalg.eigvalsh(D) < 0))
+
+
+def mac(phi_a: ArrayLike, phi_b: ArrayLike, weight: Any = None) -> Array:
+    """Modal assurance criterion ``(n_a, n_b)`` between the columns of two shape sets.
+
+    ``MAC_ij = |a_iᴴ W b_j|^2 / ((a_iᴴ W a_i)(b_jᴴ W b_j))`` with ``W = I`` unless a
+    weighting matrix (e.g. the mass matrix) is given.
+
+    References
+    ----------
+    R. J. Allemang, "The modal assurance criterion - twenty years of use and abuse",
+    Sound and Vibration 37(8) (2003) 14-21.
+    """
+    A = np.asarray(phi_a)
+    B = np.asarray(phi_b)
+    if A.ndim == 1:
+        A = A[:, None]
+    if B.ndim == 1:
+        B = B[:, None]
+    if A.ndim != 2 or B.ndim != 2 or A.shape[0] != B.shape[0]:
+        raise InputError(
+            "phi_a and phi_b must be (n_dof, n_modes) with the same n_dof, "
+            f"got {A.shape}, {B.shape}"
+        )
+    WB = B if weight is None else weight @ B
+    WA = A if weight is None else weight @ A
+    cross = np.abs(A.conj().T @ WB) ** 2
+    na = np.real(np.einsum("ij,ij->j", A.conj(), WA))
+    nb = np.real(np.einsum("ij,ij->j", B.conj(), WB))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out: Array = cross / np.outer(na, nb)
+    return readonly(np.nan_to_num(out))
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    """Modes of an :class:`~flexpkm.fem.FEModel` (frozen; arrays read-only).
+
+    Attributes
+    ----------
+    omega : ndarray (n_modes,)
+        Flexible natural frequencies [rad/s], ascending.
+    shapes : ndarray (n_dof, n_modes)
+        Mass-normalised flexible mode shapes in the model's reduced coordinates
+        (``shapesᵀ M shapes = I``, ``shapesᵀ K shapes = diag(omega^2)``).
+    zeta : ndarray (n_modes,)
+        Modal damping ratios [-].
+    rigid_modes : int
+        Number of zero-frequency (rigid-body/mechanism) modes.
+    rigid_shapes : ndarray (n_dof, rigid_modes)
+        Their mass-orthonormal shapes.
+    groups : tuple of str
+        Energy groups of the model.
+    strain_energy : ndarray (n_groups, n_modes)
+        Fraction of each mode's strain energy in each group (columns sum to 1).
+    kinetic_energy : ndarray (n_groups, n_modes)
+        Fraction of each mode's kinetic energy in each group (columns sum to 1).
+    direction : ndarray (3, n_modes)
+        Fraction of translational kinetic energy along global x, y, z.
+    sturm_checked : bool
+        Whether the Sturm count confirmed that no mode below the highest was missed.
+    fe : FEModel
+        The model.
+    """
+
+    omega: Array
+    shapes: Array
+    zeta: Array
+    rigid_modes: int
+    rigid_shapes: Array
+    groups: tuple[str, ...]
+    strain_energy: Array
+    kinetic_energy: Array
+    direction: Array
+    sturm_checked: bool
+    fe: FEModel
+
+    @property
+    def n_modes(self) -> int:
+        """Number of flexible modes."""
+        return int(self.omega.size)
+
+    @property
+    def freq_hz(self) -> Array:
+        """Natural frequencies [Hz]."""
+        return readonly(self.omega / (2.0 * np.pi))
+
+    @property
+    def dominant_group(self) -> tuple[str, ...]:
+        """Per mode, the group holding the largest share of strain energy."""
+        if not self.groups:
+            return tuple("" for _ in range(self.n_modes))
+        return tuple(self.groups[i] for i in np.argmax(self.strain_energy, axis=0))
+
+    @property
+    def dominant_direction(self) -> tuple[str, ...]:
+        """Per mode, the global direction (x, y, z) with most translational kinetic energy."""
+        return tuple("xyz"[i] for i in np.argmax(self.direction, axis=0))
+
+    def full_shapes(self) -> Array:
+        """Mode shapes in full coordinates ``(n_full, n_modes)`` (6 per mesh node first)."""
+        return readonly(self.fe.expand(self.shapes))
+
+    def with_damping(
+        self, zeta: Any = None, *, rayleigh: tuple[float, float] | None = None
+    ) -> ModalResult:
+        """A copy with other modal damping (ratios or Rayleigh ``(alpha, beta)``)."""
+        from dataclasses import replace
+
+        return replace(self, zeta=_damping(self.omega, zeta, rayleigh, self.fe.zeta))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (what ``flexpkm modes --json`` prints)."""
+        return {
+            "freq_hz": self.freq_hz.tolist(),
+            "omega_rad_s": self.omega.tolist(),
+            "zeta": self.zeta.tolist(),
+            "rigid_modes": self.rigid_modes,
+            "dominant_group": list(self.dominant_group),
+            "dominant_direction": list(self.dominant_direction),
+            "groups": list(self.groups),
+            "strain_energy": self.strain_energy.tolist(),
+            "kinetic_energy": self.kinetic_energy.tolist(),
+            "direction_fraction": self.direction.tolist(),
+            "sturm_checked": self.sturm_checked,
+        }
+
+
+def _damping(omega: Array, zeta: Any, rayleigh: tuple[float, float] | None, default: Any) -> Array:
+    n = omega.size
+    if zeta is not None and rayleigh is not None:
+        raise InputError("give either zeta or rayleigh, not both")
+    if rayleigh is not None:
+        if len(rayleigh) != 2:
+            raise InputError(f"rayleigh must be (alpha, beta), got {rayleigh!r}")
+        alpha, beta = (float(v) for v in rayleigh)
+        if alpha < 0 or beta < 0 or not np.isfinite(alpha + beta):
+            raise InputError(f"rayleigh (alpha, beta) must be finite and >= 0, got {rayleigh!r}")
+        with np.errstate(divide="ignore"):
+            z = alpha / (2.0 * omega) + beta * omega / 2.0
+        return readonly(z)
+    value = default if zeta is None else zeta
+    z = check_array("zeta", value, lo=0.0)
+    if z.ndim == 0:
+        out = np.full(n, float(z))
+    elif z.ndim == 1:
+        if z.size < n:
+            # per-mode list shorter than the modes: repeat the last value (model convention)
+            out = np.concatenate([z, np.full(n - z.size, z[-1])]) if z.size else np.zeros(n)
+        else:
+            out = np.array(z[:n], dtype=float)
+    else:
+        raise InputError(f"zeta must be a scalar or a 1-D list, got shape {z.shape}")
+    if np.any(out >= 1.0):
+        raise InputError(f"zeta must be < 1, got {out.max()!r}")
+    return readonly(out)
+
+
+def modal_analysis(
+    fe: FEModel,
+    n_modes: int = 20,
+    *,
+    zeta: Any = None,
+    rayleigh: tuple[float, float] | None = None,
+    options: Mapping[str, Any] | None = None,
+    **kwargs: Any,
+) -> ModalResult:
+    """Lowest ``n_modes`` flexible modes of an assembled frame.
+
+    Parameters
+    ----------
+    fe : FEModel
+        Assembled model (:func:`flexpkm.fem.assemble`).
+    n_modes : int
+        Number of flexible modes (rigid-body/mechanism modes come in addition); capped
+        at the number of available flexible modes.
+    zeta : float or array_like, optional
+        Modal damping ratio(s) [-]; default the frame's ``zeta``.
+    rayleigh : (alpha, beta), optional
+        Rayleigh damping ``C = alpha M + beta K`` [1/s, s] expressed as modal ratios
+        ``zeta_r = alpha / (2 omega_r) + beta omega_r / 2``.
+    options : mapping, optional
+        ``check`` (Sturm verification, default True), ``rigid_tol`` (1e-8: eigenvalues below
+        ``rigid_tol`` times the median ``K_ii / M_ii`` are rigid), ``sturm``
+        (``"auto"``/``"sparse"``/``"dense"``), ``dense_below`` (dense ``eigh`` below this many
+        dofs, 300), ``tol`` (``eigsh`` tolerance).
+
+    Returns
+    -------
+    ModalResult
+        Frequencies, mass-normalised shapes ``(n_dof, n_modes)``, damping, rigid modes,
+        energy fractions per group and direction.
+
+    Raises
+    ------
+    RootCountError
+        When the Sturm count disagrees with the number of modes found (after one retry
+        with more Lanczos vectors).
+
+    References
+    ----------
+    Bathe (1996) sections 11.4.3, 11.6; thesis eq. (3.2) and ch. 3.2.3.
+    """
+    check_no_kwargs("modal_analysis", kwargs)
+    if not isinstance(fe, FEModel):
+        raise InputError(f"fe must be an FEModel (flexpkm.fem.assemble), got {type(fe).__name__}")
+    opts = check_options("modal_analysis options", dict(options) if options else None, _OPTIONS)
+    n_req = check_int("n_modes", n_modes, lo=1)
+    if opts["sturm"] not in ("auto", "sparse", "dense"):
+        raise InputError(f"options['sturm'] must be auto, sparse or dense, got {opts['sturm']!r}")
+    K, M = fe.K, fe.M
+    n = fe.n_dof
+    lam_scale = _lambda_scale(fe)
+    lam_rigid = float(opts["rigid_tol"]) * lam_scale
+    sturm_method = str(opts["sturm"])
+
+    dense = n <= int(opts["dense_below"])
+    if dense:
+        lam_all, vec_all = sla.eigh(K.toarray(), M.toarray())
+        n_rigid = int(np.count_nonzero(lam_all < lam_rigid))
+        n_flex = min(n_req, n - n_rigid)
+        lam = lam_all[: n_rigid + n_flex]
+        vec = vec_all[:, : n_rigid + n_flex]
+        checked = False
+        if opts["check"]:
+            n_rigid_s = sturm_count(K, M, lam_rigid, method=sturm_method)
+            if n_rigid_s != n_rigid:
+                raise RootCountError(
+                    f"rigid-mode count: eigh found {n_rigid}, Sturm count {n_rigid_s}"
+                )
+            checked = True
+    else:
+        n_rigid = sturm_count(K, M, lam_rigid, method=sturm_method)
+        n_flex = min(n_req, n - n_rigid)
+        if n_flex < 1:
+            raise InputError(f"the model has no flexible modes ({n_rigid} rigid of {n} dofs)")
+        k = n_rigid + n_flex
+        if k >= n - 1:
+            lam_all, vec_all = sla.eigh(K.toarray(), M.toarray())
+            lam, vec = lam_all[:k], vec_all[:, :k]
+            checked = False
+        else:
+            sigma = -1e-4 * lam_scale
+            lam, vec = _eigsh(K, M, k, sigma, float(opts["tol"]))
+            checked = False
+            if opts["check"]:
+                for attempt in range(2):
+                    top = lam[-1]
+                    shift = top * (1.0 + 1e-7) + 1e-12 * lam_scale
+                    count = sturm_count(K, M, shift, method=sturm_method)
+                    if count == k:
+                        checked = True
+                        break
+                    if attempt == 0 and count < n - 1:
+                        kk = min(count + 2, n - 2)
+                        lam2, vec2 = _eigsh(K, M, kk, sigma, float(opts["tol"]))
+                        lam, vec = lam2[:k], vec2[:, :k]
+                        continue
+                    raise RootCountError(
+                        f"modal_analysis: {k} eigenvalues found below {top:.6g} rad^2/s^2 but the "
+                        f"Sturm count is {count}; a mode was missed"
+                    )
+    lam = np.asarray(lam, float)
+    vec = np.asarray(vec, float)
+    # mass-normalise (eigh/eigsh already do; normalise again for robustness)
+    mm = np.einsum("ij,ij->j", vec, np.asarray(M @ vec))
+    if np.any(mm <= 0):
+        raise ConvergenceError("a computed mode has non-positive modal mass")
+    vec = vec / np.sqrt(mm)[None, :]
+    rigid_vec = vec[:, :n_rigid]
+    flex_vec = vec[:, n_rigid:]
+    flex_lam = np.clip(lam[n_rigid:], 0.0, None)
+    # sign convention: largest |component| positive
+    if flex_vec.size:
+        idx = np.argmax(np.abs(flex_vec), axis=0)
+        sgn = np.sign(flex_vec[idx, np.arange(flex_vec.shape[1])])
+        sgn[sgn == 0] = 1.0
+        flex_vec = flex_vec * sgn[None, :]
+    omega = np.sqrt(flex_lam)
+    z = _damping(omega, zeta, rayleigh, fe.zeta)
+    se, ke, dr = _energies(fe, flex_vec, flex_lam)
+    return ModalResult(
+        omega=readonly(omega.copy()),
+        shapes=readonly(flex_vec.copy()),
+        zeta=z,
+        rigid_modes=int(n_rigid),
+        rigid_shapes=readonly(rigid_vec.copy()),
+        groups=fe.groups,
+        strain_energy=se,
+        kinetic_energy=ke,
+        direction=dr,
+        sturm_checked=bool(checked),
+        fe=fe,
+    )
+
+
+def _eigsh(K: Any, M: Any, k: int, sigma: float, tol: float) -> tuple[Array, Array]:
+    n = K.shape[0]
+    ncv = min(n - 1, max(2 * k + 1, k + 20))
+    try:
+        lam, vec = spla.eigsh(K, k=k, M=M, sigma=sigma, which="LM", ncv=ncv, tol=tol)
+    except spla.ArpackNoConvergence as exc:
+        raise ConvergenceError(f"eigsh did not converge for {k} modes: {exc}") from None
+    order = np.argsort(lam)
+    return np.asarray(lam[order]), np.asarray(vec[:, order])
+
+
+def _energies(fe: FEModel, phi: Array, lam: Array) -> tuple[Array, Array, Array]:
+    ng, nm = len(fe.groups), phi.shape[1]
+    se = np.zeros((ng, nm))
+    ke = np.zeros((ng, nm))
+    for g, name in enumerate(fe.groups):
+        se[g] = np.einsum("ij,ij->j", phi, np.asarray(fe.group_K[name] @ phi))
+        ke[g] = np.einsum("ij,ij->j", phi, np.asarray(fe.group_M[name] @ phi))
+    dr = np.stack([np.einsum("ij,ij->j", phi, np.asarray(D @ phi)) for D in fe.direction_M])
+
+    def frac(a: Array) -> Array:
+        s = a.sum(axis=0, keepdims=True)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = np.where(s > 0, a / s, 0.0)
+        return readonly(np.clip(out, 0.0, 1.0))
+
+    return frac(se), frac(ke), frac(dr)

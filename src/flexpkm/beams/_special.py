@@ -50,11 +50,18 @@ def krylov(u: NDArray[Any]) -> Array:
     u = np.asarray(u, dtype=float)
     u4 = u**4
     out = np.empty((4, *u.shape))
+    umax = float(np.max(u)) if u.size else 0.0
+    # terms needed: u^(4N)/(4N)! < 1e-18 (all terms positive, so this bounds the error)
+    n_terms = _N_TERMS
+    for n in range(2, _N_TERMS):
+        if umax ** (4 * n) * _INV_FACT[4 * n] < 1e-18:
+            n_terms = n
+            break
     powers = [np.ones_like(u), u, u * u, u * u * u]
     for i in range(4):
         acc = np.zeros_like(u)
         # Horner in u**4 from the highest term down.
-        for k in range(_N_TERMS - 1, -1, -1):
+        for k in range(n_terms - 1, -1, -1):
             acc = acc * u4 + _INV_FACT[4 * k + i]
         out[i] = acc * powers[i]
     return out
@@ -95,29 +102,35 @@ def segment_dsm_terms(lam: NDArray[Any]) -> tuple[Array, Array, Array, Array, Ar
     """
     lam = np.asarray(lam, dtype=float)
     small = lam < KRYLOV_MAX
-    ls = np.where(small, lam, 1.0)
-    ll = np.where(small, KRYLOV_MAX + 1.0, lam)
-    # --- small lam: Krylov functions (unscaled), then divide by cosh
-    S1, S2, S3, S4 = krylov(ls)
-    ch = S1 + S3
-    n1s = 2.0 * (S1 * S2 - S3 * S4)  # C Sh + S Ch
-    n2s = S2 * S2 - S4 * S4  # S Sh
-    n3s = 2.0 * S2  # S + Sh
-    n4s = 2.0 * S3  # Ch - C
-    n5s = 2.0 * (S2 * S3 - S1 * S4)  # S Ch - C Sh
-    n6s = 2.0 * S4  # Sh - S
-    ds = np.where(ls < 1.0, one_minus_cos_cosh(np.minimum(ls, 1.0)), 1.0 - (S1 - S3) * ch)
-    # --- large lam: scaled by cosh: t = tanh, e = sech
-    c, s = np.cos(ll), np.sin(ll)
-    t = np.tanh(ll)
-    e = np.exp(-ll) * 2.0 / (1.0 + np.exp(-2.0 * ll))  # sech without overflow
-    n1l = c * t + s
-    n2l = s * t
-    n3l = s * e + t
-    n4l = 1.0 - c * e
-    n5l = s - c * t
-    n6l = t - s * e
-    dl = e - c
+    any_small, any_large = bool(np.any(small)), not bool(np.all(small))
+    one = np.ones_like(lam)
+    n1s = n2s = n3s = n4s = n5s = n6s = ds = ch = one
+    n1l = n2l = n3l = n4l = n5l = n6l = dl = one
+    if any_small:
+        # small lam: Krylov functions (unscaled), then divide by cosh
+        ls = np.where(small, lam, 1.0)
+        S1, S2, S3, S4 = krylov(ls)
+        ch = S1 + S3
+        n1s = 2.0 * (S1 * S2 - S3 * S4)  # C Sh + S Ch
+        n2s = S2 * S2 - S4 * S4  # S Sh
+        n3s = 2.0 * S2  # S + Sh
+        n4s = 2.0 * S3  # Ch - C
+        n5s = 2.0 * (S2 * S3 - S1 * S4)  # S Ch - C Sh
+        n6s = 2.0 * S4  # Sh - S
+        ds = np.where(ls < 1.0, one_minus_cos_cosh(np.minimum(ls, 1.0)), 1.0 - (S1 - S3) * ch)
+    if any_large:
+        # large lam: scaled by cosh: t = tanh, e = sech
+        ll = np.where(small, KRYLOV_MAX + 1.0, lam)
+        c, s = np.cos(ll), np.sin(ll)
+        t = np.tanh(ll)
+        e = np.exp(-ll) * 2.0 / (1.0 + np.exp(-2.0 * ll))  # sech without overflow
+        n1l = c * t + s
+        n2l = s * t
+        n3l = s * e + t
+        n4l = 1.0 - c * e
+        n5l = s - c * t
+        n6l = t - s * e
+        dl = e - c
 
     def pick(a: Array, b: Array) -> Array:
         return np.where(small, a / ch, b)

@@ -1,0 +1,561 @@
+"""The thesis's admissible shape functions of a PKM link as named objects.
+
+A link of the 3×PPRS machine runs from the revolute joint (x = 0) to the spherical joint
+on the moving platform (x = L).  In the plane of the revolute joint the link is pinned at
+x = 0; out of that plane it is clamped.  The platform end carries the point mass
+``M = r m_link`` and rotary inertia ``J = j m_link L^2`` (its rotation is otherwise free,
+the joint being spherical), where the mass ratio is
+
+    r = (m_platform + m_spindle) / (n m_link)        (thesis section 2.1.4)
+
+and ``j`` (default 0) is the rotary-inertia ratio.  The eight families are
+
+=================  ============  =========  =====================================
+name               plane         x = 0      x = L
+=================  ============  =========  =====================================
+``pinned-free``    in-plane      pinned     free (one rigid rotation about the pin)
+``pinned-pinned``  in-plane      pinned     pinned
+``pinned-fixed``   in-plane      pinned     fixed
+``pinned-mass``    in-plane      pinned     mass r, inertia j (one rigid rotation)
+``fixed-free``     out-of-plane  fixed      free
+``fixed-pinned``   out-of-plane  fixed      pinned
+``fixed-fixed``    out-of-plane  fixed      fixed
+``fixed-mass``     out-of-plane  fixed      mass r, inertia j
+=================  ============  =========  =====================================
+
+The classical families do not depend on r or j (that is their point in the thesis); only
+the ``-mass`` families do.  Everything is expressed through the frequency parameter
+``beta L`` with ``(beta L)^4 = omega^2 m L^4 / EI``.
+
+References
+----------
+Thesis ch. 2.1.4, eq. (2.37)–(2.42) and Figs 2.7–2.10.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from flexpkm._validation import check_array, check_int, check_nonnegative, check_positive, readonly
+from flexpkm.beams._special import KRYLOV_MAX, basis, clamped_count, segment_dsm_terms
+from flexpkm.beams.beam import Beam, EndCondition, Segment
+from flexpkm.beams.solver import BeamModes, solve_modes
+from flexpkm.errors import InputError, RootCountError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from flexpkm.models.pkm import PKMModel
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class LinkProperties:
+    """Uniform link: length, bending stiffness and mass per length.
+
+    Parameters
+    ----------
+    length : float
+        L [m].
+    EI : float
+        Bending stiffness [N m^2].
+    mass_per_length : float
+        m = rho A [kg/m].
+    """
+
+    length: float
+    EI: float
+    mass_per_length: float
+
+    def __post_init__(self) -> None:
+        for name in ("length", "EI", "mass_per_length"):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+
+    @property
+    def mass(self) -> float:
+        """Link mass m L [kg]."""
+        return self.mass_per_length * self.length
+
+    @property
+    def omega_scale(self) -> float:
+        """``sqrt(EI / (m L^4))`` [rad/s]: ``omega = (beta L)^2 * omega_scale``."""
+        return math.sqrt(self.EI / (self.mass_per_length * self.length**4))
+
+    def omega(self, beta_l: ArrayLike) -> Array:
+        """Natural frequency [rad/s] from the frequency parameter ``beta L``."""
+        return np.asarray(beta_l, dtype=float) ** 2 * self.omega_scale
+
+    @classmethod
+    def from_model(cls, model: PKMModel) -> LinkProperties:
+        """The link of a PKM model file (``flexpkm.models.load_model("mmt")``).
+
+        ``EI = E I`` from the link material and tube section, ``m = rho A``.
+        """
+        mat = model.link_material
+        return cls(
+            length=model.link.length,
+            EI=mat.youngs_modulus * model.link.second_moment,
+            mass_per_length=mat.density * model.link.area,
+        )
+
+    def to_dict(self) -> dict[str, float]:
+        """JSON-ready description."""
+        return {
+            "length": self.length,
+            "EI": self.EI,
+            "mass_per_length": self.mass_per_length,
+            "mass": self.mass,
+        }
+
+
+@dataclass(frozen=True)
+class ShapeFunction:
+    """One admissible shape-function family (see the module table).
+
+    Attributes
+    ----------
+    name : str
+        E.g. ``"fixed-mass"``.
+    plane : str
+        ``"in-plane"`` or ``"out-of-plane"``.
+    left : str
+        ``"pinned"`` or ``"fixed"`` (revolute-joint end, x = 0).
+    right : str
+        ``"free"``, ``"pinned"``, ``"fixed"`` or ``"mass"`` (platform end, x = L).
+    """
+
+    name: str
+    plane: str
+    left: str
+    right: str
+
+    @property
+    def mass_dependent(self) -> bool:
+        """Whether the family depends on the mass ratio (the ``-mass`` families)."""
+        return self.right == "mass"
+
+    def end_conditions(
+        self, link: LinkProperties, mass_ratio: float = 0.0, rotary_inertia_ratio: float = 0.0
+    ) -> tuple[EndCondition, EndCondition]:
+        """Left and right :class:`EndCondition` for ``link`` at ratios ``r``, ``j``."""
+        r = check_nonnegative("mass_ratio", mass_ratio)
+        j = check_nonnegative("rotary_inertia_ratio", rotary_inertia_ratio)
+        left = EndCondition.pinned() if self.left == "pinned" else EndCondition.fixed()
+        right = {
+            "free": EndCondition.free,
+            "pinned": EndCondition.pinned,
+            "fixed": EndCondition.fixed,
+        }.get(self.right)
+        if right is not None:
+            return left, right()
+        return left, EndCondition.with_mass(r * link.mass, j * link.mass * link.length**2)
+
+    def beam(
+        self, link: LinkProperties, mass_ratio: float = 0.0, rotary_inertia_ratio: float = 0.0
+    ) -> Beam:
+        """The one-segment :class:`Beam` of this family."""
+        left, right = self.end_conditions(link, mass_ratio, rotary_inertia_ratio)
+        return Beam((Segment(link.length, link.EI, link.mass_per_length),), left, right)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready description."""
+        return {"name": self.name, "plane": self.plane, "left": self.left, "right": self.right}
+
+
+SHAPES: dict[str, ShapeFunction] = {
+    f"{left}-{right}": ShapeFunction(
+        f"{left}-{right}", "in-plane" if left == "pinned" else "out-of-plane", left, right
+    )
+    for left in ("pinned", "fixed")
+    for right in ("free", "pinned", "fixed", "mass")
+}
+"""Registry of the eight shape-function families, in thesis order."""
+
+
+def get_shape(name: str) -> ShapeFunction:
+    """The shape family called ``name``; unknown names raise :class:`InputError`."""
+    if not isinstance(name, str) or name not in SHAPES:
+        raise InputError(f"shape must be one of {', '.join(SHAPES)}; got {name!r}")
+    return SHAPES[name]
+
+
+def _unit_link() -> LinkProperties:
+    return LinkProperties(1.0, 1.0, 1.0)
+
+
+def shape_modes(
+    name: str,
+    link: LinkProperties,
+    mass_ratio: float = 0.0,
+    rotary_inertia_ratio: float = 0.0,
+    n_modes: int = 4,
+) -> BeamModes:
+    """Natural frequencies and mode shapes of one shape family for a link.
+
+    Parameters
+    ----------
+    name : str
+        Family name (see :data:`SHAPES`).
+    link : LinkProperties
+        The link.
+    mass_ratio : float
+        r = (m_platform + m_spindle) / (n m_link) [-], >= 0 (only ``-mass`` families).
+    rotary_inertia_ratio : float
+        j = J / (m_link L^2) [-], >= 0 (only ``-mass`` families).
+    n_modes : int
+        Number of flexible modes.
+
+    References
+    ----------
+    Thesis eq. (2.37)–(2.42).
+    """
+    shape = get_shape(name)
+    if not isinstance(link, LinkProperties):
+        raise InputError(f"link must be LinkProperties, got {type(link).__name__}")
+    return solve_modes(shape.beam(link, mass_ratio, rotary_inertia_ratio), n_modes)
+
+
+# ---------------------------------------------------------------------------------------
+# Vectorised sweep over the mass ratio
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ShapeSweep:
+    """Frequency parameters of one family over many mass ratios.
+
+    Attributes
+    ----------
+    name : str
+        Family name.
+    mass_ratios : ndarray, shape (n_r,)
+        r values [-].
+    rotary_inertia_ratio : float
+        j [-].
+    beta_l : ndarray, shape (n_r, n_modes)
+        ``beta L`` of the flexible modes, ascending along axis 1.
+    rigid_modes : int
+        Number of rigid-body modes (not in ``beta_l``).
+    """
+
+    name: str
+    mass_ratios: NDArray[np.float64]
+    rotary_inertia_ratio: float
+    beta_l: NDArray[np.float64]
+    rigid_modes: int
+
+    def omega(self, link: LinkProperties) -> Array:
+        """Natural frequencies [rad/s] for ``link``, shape ``(n_r, n_modes)``."""
+        return readonly(link.omega(self.beta_l))
+
+    def freq_hz(self, link: LinkProperties) -> Array:
+        """Natural frequencies [Hz] for ``link``, shape ``(n_r, n_modes)``."""
+        return readonly(link.omega(self.beta_l) / (2.0 * math.pi))
+
+    def records(self, link: LinkProperties) -> list[dict[str, Any]]:
+        """One JSON-ready record per mass ratio (the ``flexpkm shapes --json`` objects)."""
+        om = self.omega(link)
+        return [
+            {
+                "shape": self.name,
+                "mass_ratio": float(r),
+                "rotary_inertia_ratio": self.rotary_inertia_ratio,
+                "beta_L": self.beta_l[i].tolist(),
+                "omega_rad_s": om[i].tolist(),
+                "freq_hz": (om[i] / (2.0 * math.pi)).tolist(),
+                "rigid_modes": self.rigid_modes,
+            }
+            for i, r in enumerate(self.mass_ratios)
+        ]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (non-dimensional)."""
+        return {
+            "shape": self.name,
+            "mass_ratios": self.mass_ratios.tolist(),
+            "rotary_inertia_ratio": self.rotary_inertia_ratio,
+            "beta_L": self.beta_l.tolist(),
+            "rigid_modes": self.rigid_modes,
+        }
+
+    def plot(self, link: LinkProperties, ax: Any = None, *, mode: int = 0, **kw: Any) -> Any:
+        """Plot the ``mode``-th flexible frequency [Hz] versus mass ratio (log axis)."""
+        if ax is None:
+            from flexpkm.plotting import new_figure
+
+            _, ax = new_figure()
+        ax.semilogx(self.mass_ratios, self.freq_hz(link)[:, mode], label=self.name, **kw)
+        ax.set_xlabel("mass ratio r")
+        ax.set_ylabel("frequency [Hz]")
+        return ax
+
+
+def _bc_matrix(
+    left: str, lam: Array, r: Array, j: float, kind: str
+) -> Array:  # (n, 4, 4) non-dimensional boundary matrix of a -mass family
+    n = lam.size
+    A = np.empty((n, 4, 4))
+    zero = np.zeros(n)
+    if kind == "krylov":
+        b0 = basis(kind, np.zeros(1), 1.0)[:, :, 0]  # independent of lam for this basis
+        B1 = basis(kind, lam, 1.0)  # (4, 4, n)
+        A[:, 0, :] = b0[0]
+        A[:, 1, :] = b0[1] if left == "fixed" else -b0[2]
+    else:
+        B0e = _exp_basis_batch(zero, lam)
+        B1 = _exp_basis_batch(lam, lam)
+        A[:, 0, :] = B0e[0].T
+        A[:, 1, :] = (B0e[1] if left == "fixed" else -B0e[2]).T
+    A[:, 2, :] = (-B1[3] - (r * lam) * B1[0]).T
+    A[:, 3, :] = (B1[2] - (j * lam**3) * B1[1]).T
+    return A
+
+
+def _exp_basis_batch(u: Array, lam: Array) -> Array:
+    """Exponential basis with a different ``lam`` per point, shape (4, 4, n)."""
+    c, s = np.cos(u), np.sin(u)
+    e1, e2 = np.exp(-u), np.exp(-(lam - u))
+    return np.array(
+        [[c, s, e1, e2], [-s, c, -e1, e2], [-c, -s, e1, e2], [s, -c, -e1, e2]], dtype=float
+    )
+
+
+def _char(left: str, lam: Array, r: Array, j: float, kind: str) -> Array:
+    return np.asarray(np.linalg.det(_bc_matrix(left, lam, r, j, kind)), dtype=float)
+
+
+def _batch_count(left: str, lam: Array, r: Array, j: float) -> NDArray[np.int64]:
+    """Batched Wittrick–Williams count of a ``-mass`` family at ``lam`` (per point r).
+
+    The link is modelled as one piece, or as two halves where ``lam`` is near a
+    clamped–clamped frequency of the whole link (the count is invariant; the poles move).
+    """
+    out = np.empty(lam.size, dtype=np.int64)
+    d1 = np.abs(segment_dsm_terms(lam)[6])
+    d2 = np.abs(segment_dsm_terms(lam / 2)[6])
+    one = d1 >= d2
+    for pieces, mask in ((1, one), (2, ~one)):
+        if not np.any(mask):
+            continue
+        lm, rm = lam[mask], r[mask]
+        lp = lm / pieces
+        f1, f2, f3, f4, f5, f6, d = segment_dsm_terms(lp)
+        rho = float(pieces)  # L / L_piece
+        c3, c2, c1 = rho**3, rho**2, rho
+        k = np.zeros((lm.size, 4, 4))
+        k[:, 0, 0] = k[:, 2, 2] = c3 * f1 / d
+        k[:, 0, 1] = k[:, 1, 0] = c2 * f2 / d
+        k[:, 0, 2] = k[:, 2, 0] = c3 * f3 / d
+        k[:, 0, 3] = k[:, 3, 0] = c2 * f4 / d
+        k[:, 1, 2] = k[:, 2, 1] = -c2 * f4 / d
+        k[:, 1, 1] = k[:, 3, 3] = c1 * f5 / d
+        k[:, 1, 3] = k[:, 3, 1] = c1 * f6 / d
+        k[:, 2, 3] = k[:, 3, 2] = -c2 * f2 / d
+        n = 2 * (pieces + 1)
+        K = np.zeros((lm.size, n, n))
+        for p in range(pieces):
+            K[:, 2 * p : 2 * p + 4, 2 * p : 2 * p + 4] += k
+        l4 = lm**4
+        K[:, n - 2, n - 2] -= rm * l4
+        K[:, n - 1, n - 1] -= j * l4
+        keep = list(range(1, n)) if left == "pinned" else list(range(2, n))
+        K = K[:, keep][:, :, keep]
+        neg = np.sum(np.linalg.eigvalsh(K) < 0.0, axis=1)
+        out[mask] = neg + clamped_count(lp) * pieces
+    return out
+
+
+def _illinois(
+    left: str, a: Array, b: Array, r: Array, j: float, kind: str, *, rtol: float = 1e-14
+) -> Array:
+    """Vectorised safeguarded Illinois (modified regula falsi) on the scaled determinant."""
+    fa = _char(left, a, r, j, kind)
+    fb = _char(left, b, r, j, kind)
+    root = np.where(fa == 0.0, a, np.where(fb == 0.0, b, np.nan))
+    active = np.isnan(root)
+    if np.any(active & (fa * fb > 0)):
+        bad = np.flatnonzero(active & (fa * fb > 0))[0]
+        raise RootCountError(
+            f"no sign change of the characteristic determinant in [{a[bad]}, {b[bad]}] "
+            f"(mass ratio {r[bad]})"
+        )
+    a, b, fa, fb, rr = a.copy(), b.copy(), fa.copy(), fb.copy(), r
+    idx = np.flatnonzero(active)
+    a, b, fa, fb, rr = a[idx], b[idx], fa[idx], fb[idx], rr[idx]
+    side = np.zeros(idx.size, dtype=np.int8)
+    for _ in range(200):
+        if idx.size == 0:
+            break
+        c = (a * fb - b * fa) / (fb - fa)
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        bad = ~((c > lo) & (c < hi))
+        c = np.where(bad, 0.5 * (a + b), c)
+        fc = _char(left, c, rr, j, kind)
+        # Illinois: replace the end with the sign of fc; halve the value at the other end
+        # if it was kept twice in a row
+        on_b = fc * fb > 0
+        fa = np.where(on_b & (side == -1), 0.5 * fa, fa)
+        fb = np.where(~on_b & (side == 1), 0.5 * fb, fb)
+        b = np.where(on_b, c, b)
+        fb = np.where(on_b, fc, fb)
+        a = np.where(on_b, a, c)
+        fa = np.where(on_b, fa, fc)
+        side = np.where(on_b, -1, 1).astype(np.int8)
+        done = (fc == 0.0) | (np.abs(b - a) <= rtol * np.abs(c))
+        if np.any(done):
+            root[idx[done]] = c[done]
+            keep = ~done
+            idx, a, b, fa, fb, rr, side = (
+                idx[keep],
+                a[keep],
+                b[keep],
+                fa[keep],
+                fb[keep],
+                rr[keep],
+                side[keep],
+            )
+    if idx.size:  # pragma: no cover - Illinois converges superlinearly
+        raise RootCountError(f"{idx.size} roots did not converge")
+    return root
+
+
+def shape_sweep(
+    name: str,
+    mass_ratios: ArrayLike,
+    n_modes: int = 4,
+    rotary_inertia_ratio: float = 0.0,
+) -> ShapeSweep:
+    """``beta L`` of the first ``n_modes`` flexible modes of a family over many mass ratios.
+
+    For a ``-mass`` family, flexible mode k (counting rigid modes first) is bracketed
+    between its two limits, which the r-monotonicity (adding mass lowers every frequency)
+    and the interlacing of a rank-one change give: ``lam_{k-1}(r -> inf) < lam_k(r) <=
+    lam_k(r = 0)`` (r -> inf locks the translation of the platform end).  All brackets are
+    refined at once with a vectorised Illinois iteration on the overflow-free boundary
+    determinant; every root is then checked with a batched Wittrick–Williams count just
+    below and above it.  Classical families do not depend on r and are solved once.
+
+    Parameters
+    ----------
+    name : str
+        Family name.
+    mass_ratios : array_like, shape (n_r,)
+        r values [-], finite and >= 0.
+    n_modes : int
+        Number of flexible modes.
+    rotary_inertia_ratio : float
+        j [-], >= 0.
+
+    Returns
+    -------
+    ShapeSweep
+
+    Raises
+    ------
+    RootCountError
+        If a root disagrees with the count.
+
+    References
+    ----------
+    Thesis eq. (2.41)–(2.42), Figs 2.7–2.10; Wittrick & Williams (1971).
+    """
+    shape = get_shape(name)
+    r = np.atleast_1d(check_array("mass_ratios", mass_ratios, lo=0.0)).astype(float)
+    if r.ndim != 1:
+        raise InputError(f"mass_ratios must be one-dimensional, got shape {r.shape}")
+    n_modes = check_int("n_modes", n_modes, lo=1, hi=200)
+    j = check_nonnegative("rotary_inertia_ratio", rotary_inertia_ratio)
+    unit = _unit_link()
+    if not shape.mass_dependent:
+        m = solve_modes(shape.beam(unit), n_modes)
+        beta = np.broadcast_to(np.sqrt(m.omega), (r.size, n_modes)).copy()
+        return ShapeSweep(name, readonly(r.copy()), j, readonly(beta), m.rigid_modes)
+    left = shape.left
+    lend = EndCondition.pinned() if left == "pinned" else EndCondition.fixed()
+    seg = (Segment(1.0, 1.0, 1.0),)
+    free = solve_modes(Beam(seg, lend, EndCondition(rotary_inertia=j)), n_modes)
+    locked = solve_modes(
+        Beam(seg, lend, EndCondition(translational_stiffness=math.inf, rotary_inertia=j)),
+        n_modes,
+    )
+    n_rigid = free.rigid_modes
+    up = np.concatenate((np.zeros(n_rigid), np.sqrt(free.omega)))
+    low = np.concatenate((np.zeros(locked.rigid_modes), np.sqrt(locked.omega)))
+    beta = np.empty((r.size, n_modes))
+    zero_r = r == 0.0
+    for i in range(n_modes):
+        k = n_rigid + i + 1  # total index, 1-based
+        a_k = low[k - 2] if k >= 2 else 0.0
+        b_k = up[k - 1]
+        kind = "krylov" if b_k <= KRYLOV_MAX else "exp"
+        col = np.full(r.size, b_k)
+        nz = ~zero_r
+        if np.any(nz):
+            # start a hair inside the bracket (a_k may be 0)
+            a0 = np.full(int(nz.sum()), a_k + 1e-12 * b_k if a_k == 0.0 else a_k)
+            b0 = np.full(int(nz.sum()), b_k)
+            col[nz] = _illinois(left, a0, b0, r[nz], j, kind)
+        beta[:, i] = col
+        # Wittrick–Williams check on both sides of every root
+        eps = 1e-10
+        below = _batch_count(left, col * (1 - eps), r, j)
+        above = _batch_count(left, col * (1 + eps), r, j)
+        bad = (below != k - 1) | (above != k)
+        # r = 0 roots coincide with the free-end roots: checked by solve_modes already
+        bad &= ~zero_r
+        if np.any(bad):
+            q = int(np.flatnonzero(bad)[0])
+            raise RootCountError(
+                f"{name}: root beta L = {col[q]!r} at mass ratio {r[q]!r} was meant to be "
+                f"mode {k} but the Wittrick–Williams count gives {below[q]} below and "
+                f"{above[q]} above"
+            )
+    return ShapeSweep(name, readonly(r.copy()), j, readonly(beta), n_rigid)
+
+
+def plain_characteristic(name: str, lam: float, mass_ratio: float, j: float = 0.0) -> float:
+    """The plain (unscaled) frequency determinant of a family in the classical basis.
+
+    ``cos, sin, cosh, sinh`` basis, no scaling: overflows for ``lam`` above ~700 and
+    loses accuracy long before.  Kept as the naive reference of the benchmark and tests.
+
+    References
+    ----------
+    Thesis eq. (2.41)–(2.42).
+    """
+    shape = get_shape(name)
+    c, s, ch, sh = math.cos(lam), math.sin(lam), math.cosh(lam), math.sinh(lam)
+    # rows of derivatives 0..3 (per unit beta^d) at x = 0 and x = L for [cos, sin, cosh, sinh]
+    d0: list[list[float]] = [[1, 0, 1, 0], [0, 1, 0, 1], [-1, 0, 1, 0], [0, -1, 0, 1]]
+    d1: list[list[float]] = [[c, s, ch, sh], [-s, c, sh, ch], [-c, -s, ch, sh], [s, -c, sh, ch]]
+    rows = [d0[0], d0[1] if shape.left == "fixed" else d0[2]]
+    right = shape.right
+    if right == "free":
+        rows += [d1[2], d1[3]]
+    elif right == "pinned":
+        rows += [d1[0], d1[2]]
+    elif right == "fixed":
+        rows += [d1[0], d1[1]]
+    else:
+        r = mass_ratio
+        rows += [
+            [-a - r * lam * b for a, b in zip(d1[3], d1[0], strict=True)],
+            [a - j * lam**3 * b for a, b in zip(d1[2], d1[1], strict=True)],
+        ]
+    return float(np.linalg.det(np.array(rows, dtype=float)))
+
+
+__all__ = [
+    "SHAPES",
+    "LinkProperties",
+    "ShapeFunction",
+    "ShapeSweep",
+    "get_shape",
+    "plain_characteristic",
+    "shape_modes",
+    "shape_sweep",
+]

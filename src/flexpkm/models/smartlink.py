@@ -3,18 +3,26 @@
 A clamped beam with bonded PZT actuator/sensor pairs (bimorph, parallel operation) and a
 tip mass standing for the platform.
 
+The whole-model validator checks the PZT layout: every pair lies on the beam, pairs do not
+overlap, and each sensing electrode lies inside its transducer.  Messages name the pair
+(1-based, as the thesis numbers them) and the key, e.g. ``pzt.2.center``.
+
 References
 ----------
-Thesis ch. 4.1 and 4.3, Tables 4.1–4.2; ``shared/parameters.md``.
+Thesis ch. 4.1 and 4.3, Tables 4.1–4.2, Fig. 4.3; ``shared/parameters.md``.
 """
 
 from __future__ import annotations
 
+import itertools
 from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from flexpkm.models.base import DampingRatio, ModelBase, NonNegative, Positive, Real
+
+#: Relative tolerance of the layout checks (touching patches are allowed).
+_LAYOUT_TOL = 1e-12
 
 
 class Beam(ModelBase):
@@ -30,6 +38,13 @@ class Beam(ModelBase):
     """Young's modulus E_b [Pa]."""
     density: Positive
     """Density rho_b [kg/m^3]."""
+
+
+class Base(ModelBase):
+    """Support at x = 0 (the thesis clamps it)."""
+
+    condition: Literal["fixed", "pinned", "sliding", "free"] = "fixed"
+    """End condition at the base: fixed (clamped), pinned, sliding or free."""
 
 
 class PZTPair(ModelBase):
@@ -50,25 +65,80 @@ class PZTPair(ModelBase):
     d31: Real
     """Piezoelectric strain constant d31 [m/V]."""
     sensor_length: Positive
-    """Length of the sensing electrode [m]."""
+    """Length of the sensing electrode [m] (centred on the patch)."""
     capacitance: Positive
     """Capacitance of the sensing electrode [F]."""
 
 
 class Tip(ModelBase):
-    """Tip mass standing for the platform."""
+    """Tip mass standing for the platform, and how its rotary inertia follows the mass.
+
+    ``inertia_rule`` says how the rotary inertia J is obtained for a tip mass M (the
+    nominal mass or a scaled one, ``M = scale * mass``):
+
+    * ``"fixed"``: J = ``rotary_inertia`` whatever the mass;
+    * ``"proportional"`` (default): J = ``rotary_inertia * M / mass`` (same block shape,
+      denser material);
+    * ``"polynomial"``: J = sum_k ``inertia_coefficients[k] * M**k`` [kg m^2, M in kg]; then
+      ``rotary_inertia`` must be omitted (it would be ambiguous).
+    """
 
     mass: NonNegative = 0.0
     """Tip mass M_t [kg]."""
-    rotary_inertia: NonNegative = 0.0
+    rotary_inertia: NonNegative | None = None
     """Rotary inertia of the tip mass about the beam's neutral axis J_t [kg m^2]."""
+    inertia_rule: Literal["fixed", "proportional", "polynomial"] = "proportional"
+    """Rule giving J for a (scaled) tip mass; see the class docstring."""
+    inertia_coefficients: Annotated[list[Real], Field(min_length=1)] | None = None
+    """Polynomial coefficients c_0, c_1, ... of J(M) = sum c_k M^k [kg m^2 / kg^k]."""
+
+    @model_validator(mode="after")
+    def _check_rule(self) -> Tip:
+        if self.inertia_rule == "polynomial":
+            if self.inertia_coefficients is None:
+                raise ValueError(
+                    "tip.inertia_coefficients is required when tip.inertia_rule = 'polynomial'"
+                )
+            if self.rotary_inertia is not None:
+                raise ValueError(
+                    "tip.rotary_inertia must be omitted when tip.inertia_rule = 'polynomial' "
+                    "(J follows tip.inertia_coefficients)"
+                )
+            if self.inertia_at(self.mass) < 0:
+                raise ValueError(
+                    f"tip.inertia_coefficients give a negative rotary inertia "
+                    f"{self.inertia_at(self.mass):g} kg m^2 at tip.mass = {self.mass:g} kg"
+                )
+        elif self.inertia_coefficients is not None:
+            raise ValueError(
+                "tip.inertia_coefficients is only used with tip.inertia_rule = 'polynomial', "
+                f"got inertia_rule = {self.inertia_rule!r}"
+            )
+        return self
+
+    def inertia_at(self, mass: float) -> float:
+        """Rotary inertia J [kg m^2] for a tip mass ``mass`` [kg] under ``inertia_rule``."""
+        if self.inertia_rule == "polynomial":
+            coeffs = self.inertia_coefficients or [0.0]
+            return float(sum(c * mass**k for k, c in enumerate(coeffs)))
+        j0 = 0.0 if self.rotary_inertia is None else self.rotary_inertia
+        if self.inertia_rule == "fixed":
+            return j0
+        return j0 * mass / self.mass if self.mass > 0 else j0
+
+
+class Sensor(ModelBase):
+    """Sensor conditioning."""
+
+    gain: Positive = 1.0
+    """Gain of the sensor conditioning/amplifier applied to every sensor voltage [V/V]."""
 
 
 class SmartLinkDamping(ModelBase):
     """Modal damping."""
 
     zeta: Annotated[list[DampingRatio], Field(min_length=1)] | DampingRatio = 0.01
-    """Modal damping ratio(s) [-]: one value, or one per mode."""
+    """Modal damping ratio(s) [-]: one value, or one per mode (the last repeats)."""
 
 
 class SmartLinkModel(ModelBase):
@@ -78,6 +148,40 @@ class SmartLinkModel(ModelBase):
     name: str
     description: str = ""
     beam: Beam
+    base: Base = Base()
     pzt: Annotated[list[PZTPair], Field(min_length=1)]
     tip: Tip = Tip()
+    sensor: Sensor = Sensor()
     damping: SmartLinkDamping = SmartLinkDamping()
+
+    @model_validator(mode="after")
+    def _check_layout(self) -> SmartLinkModel:
+        length = self.beam.length
+        tol = _LAYOUT_TOL * length
+        spans = []
+        for i, p in enumerate(self.pzt, start=1):
+            lo, hi = p.center - p.length / 2, p.center + p.length / 2
+            if lo < -tol or hi > length + tol:
+                raise ValueError(
+                    f"pzt.{i}: pair {i} leaves the beam: pzt.{i}.center = {p.center:g} m with "
+                    f"pzt.{i}.length = {p.length:g} m spans [{lo:g}, {hi:g}] m, outside "
+                    f"[0, beam.length = {length:g}] m"
+                )
+            if p.sensor_length > p.length + tol:
+                raise ValueError(
+                    f"pzt.{i}.sensor_length = {p.sensor_length:g} m exceeds "
+                    f"pzt.{i}.length = {p.length:g} m (the electrode lies on the patch)"
+                )
+            if p.width is not None and p.width > self.beam.width * (1 + 1e-9):
+                raise ValueError(
+                    f"pzt.{i}.width = {p.width:g} m exceeds beam.width = {self.beam.width:g} m"
+                )
+            spans.append((lo, hi, i))
+        spans.sort()
+        for (lo1, hi1, i1), (lo2, _hi2, i2) in itertools.pairwise(spans):
+            if lo2 < hi1 - tol:
+                raise ValueError(
+                    f"pzt.{i1} and pzt.{i2} overlap: pair {i1} spans [{lo1:g}, {hi1:g}] m and "
+                    f"pair {i2} starts at {lo2:g} m (check pzt.{i2}.center and .length)"
+                )
+        return self

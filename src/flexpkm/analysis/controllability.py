@@ -1,0 +1,680 @@
+"""Controllability Gramians and the controllability indices of thesis section 4.2.
+
+The state controllability Gramian of ``x' = A x + B u`` over the horizon ``t``
+
+    W_c(t) = int_0^t exp(A tau) B B^T exp(A^T tau) d tau          (thesis eq. 4.18)
+
+solves ``A W + W A^T + B B^T - exp(A t) B B^T exp(A^T t) = 0``; for ``t -> inf`` and a
+stable ``A`` the last term vanishes (the Lyapunov equation).  The output controllability
+Gramian for an output ``z = C_z x`` is ``W_o = C_z W_c C_z^T`` (eq. 4.21).  The index of
+eq. 4.19/4.22 is the sum of the Gramian's eigenvalues times their geometric mean
+(Hac & Liu's measure).
+
+Two methods, both from numpy/scipy (no slycot):
+
+* ``"eig"`` (default, vectorised over any leading batch dimensions): diagonalise
+  ``A = V diag(lam) V^-1``; then ``W = V [Qt_ij (exp((lam_i + conj lam_j) t) - 1) /
+  (lam_i + conj lam_j)] V^H`` with ``Qt = V^-1 B B^T V^-H`` — exact for any horizon,
+  including ``t = inf`` for stable systems.  Used when ``V`` is well conditioned
+  (``cond(V) <= options["max_cond"]``), otherwise each system falls back to
+* ``"scipy"``: :func:`scipy.linalg.solve_continuous_lyapunov` (infinite horizon) or the
+  Van Loan block exponential (finite horizon), one system at a time.
+
+References
+----------
+Thesis section 4.2, eqs. (4.18)–(4.23), Fig. 4.8.
+P. C. Hughes and R. E. Skelton (1980); A. Hac and L. Liu, "Sensor and actuator location in
+motion control of flexible structures", J. Sound Vib. 167(2), 1993 (the index).
+C. F. Van Loan, "Computing integrals involving the matrix exponential", IEEE TAC 23(3),
+1978 (finite-horizon Gramian).
+W. Gawronski, *Dynamics and Control of Structures*, Springer 1998, sec. 4.2 (modal
+Gramians ``b^2 / (4 zeta omega)``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike, NDArray
+
+from flexpkm._validation import check_array, check_options, check_real, readonly
+from flexpkm.errors import InputError, StabilityError
+
+if TYPE_CHECKING:
+    from flexpkm.piezo import SmartLink
+    from flexpkm.systems import ModalSystem
+
+__all__ = [
+    "ControllabilitySweep",
+    "SmartLinkStudy",
+    "controllability_gramian",
+    "controllability_index",
+    "controllability_sweep",
+    "lyapunov_residual",
+    "output_controllability_gramian",
+    "smartlink_gramians",
+    "smartlink_modal_system",
+    "smartlink_output_matrix",
+    "smartlink_study",
+]
+
+_DEFAULTS: dict[str, Any] = {"method": "eig", "max_cond": 1e8}
+
+
+def _as_ab(sys_or_a: Any, b: ArrayLike | None) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    if b is None:
+        if not (hasattr(sys_or_a, "A") and hasattr(sys_or_a, "B")):
+            raise InputError(
+                "controllability_gramian expects a StateSpace (with .A, .B) or the arrays "
+                f"A and B, got {type(sys_or_a).__name__}"
+            )
+        a_in, b_in = sys_or_a.A, sys_or_a.B
+    else:
+        a_in, b_in = sys_or_a, b
+    a = np.asarray(check_array("A", a_in), dtype=float)
+    bb = np.asarray(check_array("B", b_in), dtype=float)
+    if a.ndim < 2 or a.shape[-1] != a.shape[-2]:
+        raise InputError(f"A must be square (..., n, n), got shape {a.shape}")
+    if bb.ndim < 2 or bb.shape[-2] != a.shape[-1]:
+        raise InputError(f"B must have shape (..., {a.shape[-1]}, n_in), got {bb.shape}")
+    try:
+        batch = np.broadcast_shapes(a.shape[:-2], bb.shape[:-2])
+    except ValueError:
+        raise InputError(
+            f"A and B batch dimensions do not broadcast: {a.shape} and {bb.shape}"
+        ) from None
+    n = a.shape[-1]
+    return (
+        np.broadcast_to(a, (*batch, n, n)),
+        np.broadcast_to(bb, (*batch, n, bb.shape[-1])),
+    )
+
+
+def _gram_eig(
+    a: NDArray[np.float64], q: NDArray[np.float64], horizon: float, max_cond: float
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Batched Gramian by diagonalisation; returns (W, ok) with ok per batch item."""
+    lam, v = np.linalg.eig(a)
+    cond = np.linalg.cond(v)
+    ok = np.isfinite(cond) & (cond <= max_cond)
+    v_safe = np.where(ok[..., None, None], v, np.eye(a.shape[-1]))
+    vinv = np.linalg.inv(v_safe)
+    qt = vinv @ q @ np.conj(np.swapaxes(vinv, -1, -2))
+    s = lam[..., :, None] + np.conj(lam[..., None, :])
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        if math.isinf(horizon):
+            factor = -1.0 / s
+        else:
+            st = s * horizon
+            small = np.abs(st) < 1e-8
+            factor = np.where(small, horizon * (1 + st / 2), np.expm1(st) / s)
+    w = v_safe @ (qt * factor) @ np.conj(np.swapaxes(v_safe, -1, -2))
+    w_real = np.real(w)
+    w_real = 0.5 * (w_real + np.swapaxes(w_real, -1, -2))
+    ok &= np.all(np.isfinite(w_real), axis=(-1, -2))
+    return w_real, ok
+
+
+def _gram_scipy(a: NDArray[np.float64], q: NDArray[np.float64], horizon: float) -> NDArray[Any]:
+    """One Gramian by scipy: Lyapunov solver (t = inf) or Van Loan's block exponential."""
+    n = a.shape[0]
+    if math.isinf(horizon):
+        w = scipy.linalg.solve_continuous_lyapunov(a, -q)
+    else:
+        # Van Loan's block exponential on a short step t0 = t / 2^k (||A|| t0 <= 1/2, so
+        # exp(-A t0) does not blow up), then doubling W(2s) = W(s) + e^{As} W(s) e^{A^T s}.
+        norm = float(np.linalg.norm(a, 1))
+        k = max(0, math.ceil(math.log2(max(norm * horizon, 1e-300) / 0.5))) if norm > 0 else 0
+        t0 = horizon / 2**k
+        blk = np.zeros((2 * n, 2 * n))
+        blk[:n, :n] = -a
+        blk[:n, n:] = q
+        blk[n:, n:] = a.T
+        e = scipy.linalg.expm(blk * t0)
+        phi = e[n:, n:].T  # exp(A t0)
+        w = phi @ e[:n, n:]
+        for _ in range(k):
+            w = w + phi @ w @ phi.T
+            phi = phi @ phi
+    out: NDArray[Any] = 0.5 * (w + w.T)
+    return out
+
+
+def controllability_gramian(
+    sys: Any,
+    b: ArrayLike | None = None,
+    *,
+    horizon: float = math.inf,
+    options: Mapping[str, Any] | None = None,
+) -> NDArray[np.float64]:
+    """State controllability Gramian W_c(t) of ``x' = A x + B u``.
+
+    Parameters
+    ----------
+    sys : StateSpace or array_like
+        A :class:`flexpkm.systems.StateSpace` (any object with ``.A`` and ``.B``), or the
+        state matrix ``A`` of shape ``(..., n, n)`` when ``b`` is given.  Leading batch
+        dimensions are swept in one vectorised call.
+    b : array_like, optional
+        Input matrix ``(..., n, n_in)`` when ``sys`` is an array.
+    horizon : float
+        Integration horizon t [s]; ``math.inf`` (default) for the infinite-horizon Gramian,
+        which needs an asymptotically stable ``A``.
+    options : mapping, optional
+        ``method``: ``"eig"`` (vectorised diagonalisation, default; falls back per system to
+        scipy when the eigenvector matrix is ill conditioned) or ``"scipy"``;
+        ``max_cond`` (1e8): the conditioning limit of the eigenvector matrix.
+
+    Returns
+    -------
+    ndarray, shape (..., n, n)
+        Symmetric positive semi-definite Gramian (read-only).
+
+    Raises
+    ------
+    StabilityError
+        Infinite horizon requested for a system that is not asymptotically stable.
+
+    References
+    ----------
+    Thesis eq. (4.18); Van Loan (1978); Gawronski (1998), sec. 4.2.
+    """
+    opts = check_options("options", dict(options) if options is not None else None, _DEFAULTS)
+    if opts["method"] not in ("eig", "scipy"):
+        raise InputError(f"options['method'] must be 'eig' or 'scipy', got {opts['method']!r}")
+    t = check_real("horizon", horizon, lo=0.0, lo_open=True, allow_inf=True)
+    a, bb = _as_ab(sys, b)
+    if math.isinf(t):
+        re = np.max(np.real(np.linalg.eigvals(a)), axis=-1)
+        if np.any(re >= 0):
+            raise StabilityError(
+                "the infinite-horizon Gramian needs an asymptotically stable A "
+                f"(largest real part of a pole {float(np.max(re)):g} >= 0); "
+                "give a finite horizon"
+            )
+    q = bb @ np.swapaxes(bb, -1, -2)
+    batch = a.shape[:-2]
+    if opts["method"] == "eig":
+        w, ok = _gram_eig(a, q, t, float(opts["max_cond"]))
+    else:
+        w, ok = np.zeros(a.shape), np.zeros(batch, dtype=bool)
+    if not np.all(ok):
+        flat_a = a.reshape(-1, *a.shape[-2:])
+        flat_q = q.reshape(-1, *q.shape[-2:])
+        flat_w = w.reshape(-1, *w.shape[-2:]).copy()
+        for i in np.flatnonzero(~ok.reshape(-1)):
+            flat_w[i] = _gram_scipy(flat_a[i], flat_q[i], t)
+        w = flat_w.reshape(w.shape)
+    return readonly(np.array(w, dtype=float))
+
+
+def output_controllability_gramian(
+    sys: Any,
+    c_out: ArrayLike,
+    b: ArrayLike | None = None,
+    *,
+    horizon: float = math.inf,
+    options: Mapping[str, Any] | None = None,
+) -> NDArray[np.float64]:
+    """Output controllability Gramian ``W_o = C_z W_c C_z^T`` for the output ``z = C_z x``.
+
+    Parameters
+    ----------
+    sys, b, horizon, options
+        As for :func:`controllability_gramian`.
+    c_out : array_like, shape (..., n_z, n)
+        Output matrix of the physical output of interest (thesis eq. 4.20).
+
+    Returns
+    -------
+    ndarray, shape (..., n_z, n_z)
+
+    References
+    ----------
+    Thesis eqs. (4.20)–(4.21).
+    """
+    w = controllability_gramian(sys, b, horizon=horizon, options=options)
+    c = np.asarray(check_array("c_out", c_out), dtype=float)
+    if c.ndim < 2 or c.shape[-1] != w.shape[-1]:
+        raise InputError(f"c_out must have shape (..., n_z, {w.shape[-1]}), got {c.shape}")
+    wo = c @ w @ np.swapaxes(c, -1, -2)
+    return readonly(np.array(0.5 * (wo + np.swapaxes(wo, -1, -2))))
+
+
+def lyapunov_residual(
+    a: ArrayLike, b: ArrayLike, w: ArrayLike, *, horizon: float = math.inf
+) -> NDArray[np.float64]:
+    """Relative residual of the Gramian equation, per batch item.
+
+    ``||A W + W A^T + B B^T - E B B^T E^T||_F / (2 ||A||_F ||W||_F + ||B B^T||_F)`` with
+    ``E = exp(A t)`` (zero for ``t = inf``).
+
+    References
+    ----------
+    Thesis eq. (4.18); Van Loan (1978).
+    """
+    aa, bb = _as_ab(a, b)
+    ww = np.asarray(w, dtype=float)
+    q = bb @ np.swapaxes(bb, -1, -2)
+    r = aa @ ww + ww @ np.swapaxes(aa, -1, -2) + q
+    if not math.isinf(horizon):
+        flat = aa.reshape(-1, *aa.shape[-2:])
+        e = np.stack([scipy.linalg.expm(x * horizon) for x in flat]).reshape(aa.shape)
+        r = r - e @ q @ np.swapaxes(e, -1, -2)
+
+    def fro(x: NDArray[Any]) -> NDArray[Any]:
+        return np.asarray(np.sqrt(np.sum(x * x, axis=(-1, -2))))
+
+    return readonly(np.array(fro(r) / (2 * fro(aa) * fro(ww) + fro(q))))
+
+
+def controllability_index(gramian: ArrayLike) -> NDArray[np.float64]:
+    """Index of thesis eq. (4.19)/(4.22): ``(sum lambda_i) * (prod lambda_i)^(1/n)``.
+
+    Parameters
+    ----------
+    gramian : array_like, shape (..., n, n)
+        Symmetric Gramian(s).
+
+    Returns
+    -------
+    ndarray, shape (...)
+        The index; the geometric mean is computed through logarithms (no underflow) and is
+        0 when an eigenvalue is <= 0 (an uncontrollable direction).
+
+    References
+    ----------
+    Thesis eqs. (4.19), (4.22); Hac & Liu (1993).
+    """
+    w = np.asarray(check_array("gramian", gramian), dtype=float)
+    if w.ndim < 2 or w.shape[-1] != w.shape[-2]:
+        raise InputError(f"gramian must be square (..., n, n), got shape {w.shape}")
+    lam = np.linalg.eigvalsh(0.5 * (w + np.swapaxes(w, -1, -2)))
+    total = lam.sum(axis=-1)
+    pos = np.all(lam > 0, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        geo = np.where(pos, np.exp(np.mean(np.log(np.where(lam > 0, lam, 1.0)), axis=-1)), 0.0)
+    return readonly(np.array(total * geo, dtype=float))
+
+
+# --------------------------------------------------------------------------- smart link
+
+
+def smartlink_modal_system(link: SmartLink) -> ModalSystem:
+    """The smart link as a :class:`flexpkm.systems.ModalSystem` (actuator -> sensor volts).
+
+    ``to_state_space()`` of the result is thesis eq. (4.16) with states ``[eta, eta']``,
+    ``to_state_space().to_control()`` the python-control object, and ``frf`` eq. (4.17).
+
+    References
+    ----------
+    Thesis eqs. (4.14)–(4.17).
+    """
+    from flexpkm.systems import ModalSystem
+
+    return ModalSystem(
+        link.omega,
+        link.zeta,
+        link.b_modal,
+        link.c_modal,
+        name=f"smartlink x{link.tip_mass_scale:g}" + (" uniform" if link.uniform else ""),
+    )
+
+
+def smartlink_output_matrix(link: SmartLink, position: float | None = None) -> NDArray[Any]:
+    """Output matrix of eq. (4.20): per-mode displacement contributions at ``position``.
+
+    Parameters
+    ----------
+    link : SmartLink
+    position : float, optional
+        Point of interest x [m] from the base (default: the tip, x = L).
+
+    Returns
+    -------
+    ndarray, shape (n_modes, 2 n_modes)
+        ``[diag(phi_r(x)), 0]`` acting on the state ``[eta, eta']``.
+
+    References
+    ----------
+    Thesis eq. (4.20).
+    """
+    length = link.beam_length
+    x = length if position is None else check_real("position", position, lo=0.0, hi=length)
+    phi = link.mode_shapes(np.array([x]))[0]
+    n = phi.size
+    c = np.zeros((n, 2 * n))
+    c[:, :n] = np.diag(phi)
+    return readonly(c)
+
+
+def smartlink_gramians(
+    link: SmartLink,
+    *,
+    horizon: float = math.inf,
+    position: float | None = None,
+    options: Mapping[str, Any] | None = None,
+) -> tuple[NDArray[Any], NDArray[Any]]:
+    """State and output Gramians of each PZT pair alone, shapes ``(p, 2n, 2n)``, ``(p, n, n)``.
+
+    Superposition (eq. 4.23): the Gramian of all pairs driven together is the sum over the
+    first axis (``B B^T = sum_j b_j b_j^T``).
+
+    References
+    ----------
+    Thesis eqs. (4.18)–(4.23).
+    """
+    ss = smartlink_modal_system(link).to_state_space()
+    p = ss.B.shape[1]
+    b_each = np.stack([ss.B[:, [j]] for j in range(p)])
+    a = np.broadcast_to(ss.A, (p, *ss.A.shape))
+    w = controllability_gramian(a, b_each, horizon=horizon, options=options)
+    c = smartlink_output_matrix(link, position)
+    wo = c @ w @ c.T
+    return readonly(np.array(w)), readonly(np.array(wo))
+
+
+def _link_indices(
+    links: Sequence[SmartLink],
+    horizon: float,
+    position: float | None,
+    options: Mapping[str, Any] | None,
+) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any]]:
+    """Indices (n_links, n_pairs) and superposed (n_links,), one batched Gramian call."""
+    n_pairs = links[0].n_pairs
+    sss = [smartlink_modal_system(lk).to_state_space() for lk in links]
+    a = np.stack([np.broadcast_to(ss.A, (n_pairs, *ss.A.shape)) for ss in sss])
+    b = np.stack([np.stack([ss.B[:, [j]] for j in range(n_pairs)]) for ss in sss])
+    w = controllability_gramian(a, b, horizon=horizon, options=options)
+    cs = np.stack([smartlink_output_matrix(lk, position) for lk in links])
+    wo = cs[:, None] @ w @ np.swapaxes(cs, -1, -2)[:, None]
+    return (
+        controllability_index(w),
+        controllability_index(wo),
+        controllability_index(w.sum(axis=1)),
+        controllability_index(wo.sum(axis=1)),
+    )
+
+
+@dataclass(frozen=True)
+class ControllabilitySweep:
+    """State and output controllability indices of each PZT pair versus a parameter.
+
+    Attributes
+    ----------
+    tip_mass_scale : ndarray, shape (n_scales,)
+        Tip mass as a multiple of the model's nominal tip mass [-].
+    parameter : str or None
+        The swept ``--set`` key (None: tip mass only).
+    values : ndarray, shape (n_values,)
+        Values of ``parameter`` (``[nan]`` when none is swept).
+    state_index, output_index : ndarray, shape (n_values, n_scales, n_pairs)
+        Indices of eq. (4.19) / (4.22) for each pair driven alone.
+    state_index_all, output_index_all : ndarray, shape (n_values, n_scales)
+        Indices of the superposed Gramian of all pairs (eq. 4.23).
+    omega : ndarray, shape (n_values, n_scales, n_modes)
+        Natural frequencies [rad/s].
+    horizon : float
+        Gramian horizon [s] (inf: infinite horizon).
+    position : float
+        Output point of eq. (4.20) [m].
+
+    References
+    ----------
+    Thesis section 4.3.2, Fig. 4.8.
+    """
+
+    tip_mass_scale: NDArray[np.float64]
+    parameter: str | None
+    values: NDArray[np.float64]
+    state_index: NDArray[np.float64]
+    output_index: NDArray[np.float64]
+    state_index_all: NDArray[np.float64]
+    output_index_all: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    horizon: float
+    position: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data."""
+        return {
+            "tip_mass_scale": self.tip_mass_scale.tolist(),
+            "parameter": self.parameter,
+            "values": self.values.tolist(),
+            "state_controllability_index": self.state_index.tolist(),
+            "output_controllability_index": self.output_index.tolist(),
+            "state_controllability_index_all": self.state_index_all.tolist(),
+            "output_controllability_index_all": self.output_index_all.tolist(),
+            "omega_rad_s": self.omega.tolist(),
+            "horizon_s": self.horizon,
+            "position_m": self.position,
+        }
+
+    def plot(self, ax: Any = None, *, kind: str = "state") -> Any:
+        """Plot the indices of each pair versus tip mass (Fig. 4.8 style); returns the axes."""
+        from flexpkm.plotting import new_figure
+
+        if ax is None:
+            _, ax = new_figure()
+        idx = self.state_index if kind == "state" else self.output_index
+        for j in range(idx.shape[-1]):
+            ax.semilogy(self.tip_mass_scale, idx[0, :, j], marker="o", ms=3, label=f"pair {j + 1}")
+        ax.set_xlabel("tip mass / nominal [-]")
+        ax.set_ylabel(f"{kind} controllability index")
+        ax.legend()
+        ax.grid(True, which="both", alpha=0.3)
+        return ax
+
+
+def controllability_sweep(
+    model: Any,
+    tip_mass_scales: ArrayLike,
+    *,
+    n_modes: int = 3,
+    parameter: str | None = None,
+    values: Iterable[Any] | None = None,
+    horizon: float = math.inf,
+    position: float | None = None,
+    uniform: bool = False,
+    options: Mapping[str, Any] | None = None,
+) -> ControllabilitySweep:
+    """Controllability indices of every PZT pair over tip masses (and a model parameter).
+
+    Parameters
+    ----------
+    model : str, Path or SmartLinkModel
+        Smart-link model (embedded name, file or loaded model).
+    tip_mass_scales : array_like, shape (n_scales,)
+        Tip masses as multiples of the nominal one (>= 0), e.g. ``np.linspace(0, 10, 41)``.
+    n_modes : int
+        Number of modes kept (the thesis controls the first three).
+    parameter : str, optional
+        A ``--set`` key (``"pzt.3.center"``, ``"beam.thickness"``) swept over ``values``;
+        the result is a map ``(n_values, n_scales, n_pairs)``.
+    values : iterable, optional
+        Values of ``parameter``.
+    horizon : float
+        Gramian horizon [s] (default infinite).
+    position : float, optional
+        Output point of eq. (4.20) [m] (default the tip).
+    uniform : bool
+        Use the uniform-beam model (PZT mechanical effect neglected).
+    options : mapping, optional
+        Passed to :func:`controllability_gramian`.
+
+    Returns
+    -------
+    ControllabilitySweep
+
+    References
+    ----------
+    Thesis section 4.3.2, eqs. (4.18)–(4.23), Fig. 4.8.
+    """
+    from flexpkm.models import load_model
+    from flexpkm.piezo import smartlink
+
+    scales = np.asarray(check_array("tip_mass_scales", tip_mass_scales, ndim=1, lo=0.0))
+    if scales.size == 0:
+        raise InputError("tip_mass_scales must hold at least one value")
+    if (parameter is None) != (values is None):
+        raise InputError("parameter and values must be given together")
+    vals: Sequence[Any] = [math.nan] if values is None else list(values)
+    if not vals:
+        raise InputError("values must hold at least one value")
+    base = load_model(model, kind="smartlink")
+    n_pairs = len(base.pzt)
+    st = np.zeros((len(vals), scales.size, n_pairs))
+    ou = np.zeros_like(st)
+    st_all = np.zeros((len(vals), scales.size))
+    ou_all = np.zeros_like(st_all)
+    om = np.zeros((len(vals), scales.size, n_modes))
+    pos_used = math.nan
+    for iv, val in enumerate(vals):
+        mdl = base if parameter is None else load_model(base, [f"{parameter}={val!r}"])
+        links = [
+            smartlink(mdl, tip_mass_scale=float(s), n_modes=n_modes, uniform=uniform)
+            for s in scales
+        ]
+        st[iv], ou[iv], st_all[iv], ou_all[iv] = _link_indices(links, horizon, position, options)
+        om[iv] = np.stack([lk.omega for lk in links])
+        pos_used = links[0].beam_length if position is None else float(position)
+    return ControllabilitySweep(
+        tip_mass_scale=readonly(np.array(scales)),
+        parameter=parameter,
+        values=readonly(np.array(vals, dtype=float)),
+        state_index=readonly(st),
+        output_index=readonly(ou),
+        state_index_all=readonly(st_all),
+        output_index_all=readonly(ou_all),
+        omega=readonly(om),
+        horizon=float(horizon),
+        position=pos_used,
+    )
+
+
+@dataclass(frozen=True)
+class SmartLinkStudy:
+    """Frequencies, collocated residues and controllability of selected pairs per tip mass.
+
+    What ``flexpkm smartlink --json`` prints (one record per tip-mass value).
+
+    Attributes
+    ----------
+    tip_mass_scale : ndarray, shape (n_scales,)
+        Tip masses as multiples of the nominal one [-].
+    pairs : tuple of int
+        The reported PZT pairs (1-based).
+    uniform : bool
+        Uniform-beam model used.
+    omega : ndarray, shape (n_scales, n_modes)
+        Natural frequencies [rad/s].
+    residues : ndarray, shape (n_scales, n_sel, n_modes)
+        Collocated residues F_r of each selected pair [V/V rad^2/s^2].
+    state_index, output_index : ndarray, shape (n_scales, n_sel)
+        Indices of eqs. (4.19) and (4.22) of each selected pair.
+    links : tuple of SmartLink
+        The underlying models (for plots).
+
+    References
+    ----------
+    Thesis sections 4.1.4, 4.2, 4.3; Table 5.1.
+    """
+
+    tip_mass_scale: NDArray[np.float64]
+    pairs: tuple[int, ...]
+    uniform: bool
+    omega: NDArray[np.float64]
+    residues: NDArray[np.float64]
+    state_index: NDArray[np.float64]
+    output_index: NDArray[np.float64]
+    links: tuple[Any, ...]
+
+    def records(self) -> list[dict[str, Any]]:
+        """One JSON-ready record per tip mass."""
+        return [
+            {
+                "tip_mass_scale": float(s),
+                "pairs": list(self.pairs),
+                "uniform": self.uniform,
+                "omega_rad_s": self.omega[k].tolist(),
+                "freq_hz": (self.omega[k] / (2 * np.pi)).tolist(),
+                "residues": self.residues[k].tolist(),
+                "state_controllability_index": self.state_index[k].tolist(),
+                "output_controllability_index": self.output_index[k].tolist(),
+            }
+            for k, s in enumerate(self.tip_mass_scale)
+        ]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data: ``{"pairs", "uniform", "results": records()}``."""
+        return {"pairs": list(self.pairs), "uniform": self.uniform, "results": self.records()}
+
+
+def smartlink_study(
+    model: Any,
+    tip_mass_scales: ArrayLike,
+    *,
+    pairs: Sequence[int] | None = None,
+    n_modes: int = 3,
+    uniform: bool = False,
+    horizon: float = math.inf,
+    position: float | None = None,
+) -> SmartLinkStudy:
+    """Smart-link summary per tip mass: frequencies, residues, controllability indices.
+
+    Parameters
+    ----------
+    model : str, Path or SmartLinkModel
+        Smart-link model.
+    tip_mass_scales : array_like, shape (n_scales,)
+        Tip masses as multiples of the nominal one (>= 0).
+    pairs : sequence of int, optional
+        PZT pairs to report (1-based; default all).
+    n_modes : int
+        Modes kept.
+    uniform : bool
+        Uniform-beam model.
+    horizon, position
+        As for :func:`controllability_sweep`.
+
+    Returns
+    -------
+    SmartLinkStudy
+
+    References
+    ----------
+    Thesis sections 4.1.4–4.3, eqs. (4.17)–(4.23), Table 5.1.
+    """
+    from flexpkm.models import load_model
+    from flexpkm.piezo import smartlink
+
+    mdl = load_model(model, kind="smartlink")
+    scales = np.asarray(check_array("tip_mass_scales", tip_mass_scales, ndim=1, lo=0.0))
+    if scales.size == 0:
+        raise InputError("tip_mass_scales must hold at least one value")
+    n_pairs = len(mdl.pzt)
+    sel = tuple(range(1, n_pairs + 1)) if pairs is None else tuple(pairs)
+    for p in sel:
+        if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or not 1 <= p <= n_pairs:
+            raise InputError(f"pair must be an integer in 1..{n_pairs}, got {p!r}")
+    links = tuple(
+        smartlink(mdl, tip_mass_scale=float(s), n_modes=n_modes, uniform=uniform) for s in scales
+    )
+    st, ou, _, _ = _link_indices(links, horizon, position, None)
+    idx = [p - 1 for p in sel]
+    res = np.stack([np.stack([lk.residues[j, j] for j in idx]) for lk in links])
+    return SmartLinkStudy(
+        tip_mass_scale=readonly(np.array(scales)),
+        pairs=sel,
+        uniform=bool(uniform),
+        omega=readonly(np.stack([lk.omega for lk in links])),
+        residues=readonly(res),
+        state_index=readonly(np.array(st[:, idx])),
+        output_index=readonly(np.array(ou[:, idx])),
+        links=links,
+    )

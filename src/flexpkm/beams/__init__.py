@@ -3,20 +3,46 @@
 The one beam solver of flexpkm (shared by the PKM link and the smart link), the thesis's
 admissible shape functions and assumed-mode matrices.
 
+* :class:`Segment`, :class:`EndCondition`, :class:`Beam` — the description;
+* :func:`solve_modes` -> :class:`BeamModes` — natural frequencies [rad/s] and
+  mass-normalised mode shapes with three derivatives (Wittrick–Williams checked);
+* :mod:`flexpkm.beams.shapes` — the eight named families (:data:`SHAPES`,
+  :func:`get_shape`, :func:`shape_modes`, :func:`shape_sweep`, :class:`LinkProperties`);
+* :func:`assumed_mode_matrices` — modal matrices and shape integrals by quadrature.
+
 References
 ----------
 Thesis ch. 2.1.4 (admissible shape functions, eq. 2.37–2.42) and ch. 4.1 (stepped beam).
 """
 
+from flexpkm.beams.assumed import AssumedModeMatrices, assumed_mode_matrices
 from flexpkm.beams.beam import Beam, EndCondition, Segment
+from flexpkm.beams.shapes import (
+    SHAPES,
+    LinkProperties,
+    ShapeFunction,
+    ShapeSweep,
+    get_shape,
+    shape_modes,
+    shape_sweep,
+)
 from flexpkm.beams.solver import BeamModes, count_below, dynamic_stiffness, solve_modes
 
 __all__ = [
+    "SHAPES",
+    "AssumedModeMatrices",
     "Beam",
     "BeamModes",
     "EndCondition",
+    "LinkProperties",
     "Segment",
+    "ShapeFunction",
+    "ShapeSweep",
+    "assumed_mode_matrices",
     "count_below",
     "dynamic_stiffness",
+    "get_shape",
+    "shape_modes",
+    "shape_sweep",
     "solve_modes",
 ]

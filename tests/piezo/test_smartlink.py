@@ -1,0 +1,412 @@
+"""Smart link (thesis ch. 4): stepped beam, electromechanics, plant data, bad input."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import brentq
+
+from flexpkm.errors import InputError, ModelFileError
+from flexpkm.models import load_model
+from flexpkm.piezo import (
+    actuator_coefficient,
+    collocated_plant_data,
+    laminate_section,
+    sensor_coefficient,
+    smartlink,
+    smartlink_beam,
+    tip_properties,
+)
+from tests.reference.smartlink_fe import fe_modes
+
+# Table 5.1 [T] (rad/s), see shared/parameters.md.
+TABLE_5_1_OMEGA = {1.0: [222.63, 1787.1, 5188.0], 4.0: [129.46, 1533.5, 3803.0]}
+TABLE_5_1_F = {1.0: [2206.0, 13645.0, 996162.0], 4.0: [754.7, 3916.2, 243929.0]}
+
+
+@pytest.fixture(scope="module")
+def nominal() -> object:
+    return smartlink("smartlink", n_modes=10)
+
+
+# ----------------------------------------------------------------- coefficients
+
+
+def test_laminate_section_closed_forms() -> None:
+    # Zero PZT thickness gives the bare beam; parallel-axis theorem for each patch.
+    kw = dict(
+        beam_youngs_modulus=70e9,
+        beam_density=2700.0,
+        beam_width=0.02,
+        beam_thickness=0.002,
+        pzt_youngs_modulus=62e9,
+        pzt_density=7800.0,
+        pzt_width=0.015,
+    )
+    ei0, m0 = laminate_section(**kw, pzt_thickness=0.0)
+    assert ei0 == pytest.approx(70e9 * 0.02 * 0.002**3 / 12, rel=1e-15)
+    assert m0 == pytest.approx(2700 * 0.02 * 0.002, rel=1e-15)
+    tp = 0.000267
+    ei, m = laminate_section(**kw, pzt_thickness=tp)
+    patch = 62e9 * 0.015 * (tp**3 / 12 + tp * (0.001 + tp / 2) ** 2)
+    assert ei == pytest.approx(ei0 + 2 * patch, rel=1e-13)
+    assert m == pytest.approx(m0 + 2 * 7800 * 0.015 * tp, rel=1e-15)
+
+
+def test_actuator_and_sensor_coefficients() -> None:
+    # C_a = E_p d31 b (t_b + t_p): moment of the blocked stress E_p d31 V / t_p of two
+    # patches about the mid-plane (derivation in flexpkm.piezo.coefficients).
+    ep, d31, b, tb, tp, c = 62e9, -320e-12, 0.0207, 0.002, 0.000267, 26.1e-9
+    ca = actuator_coefficient(youngs_modulus=ep, d31=d31, width=b, beam_thickness=tb, thickness=tp)
+    z = np.linspace(tb / 2, tb / 2 + tp, 20001)
+    moment = 2 * ep * d31 / tp * b * np.trapezoid(z, z)  # per volt, numerical integral
+    assert ca == pytest.approx(moment, rel=1e-12)
+    assert ca == pytest.approx(-9.310297e-4, rel=1e-6)
+    cs = sensor_coefficient(
+        youngs_modulus=ep, d31=d31, width=b, beam_thickness=tb, thickness=tp, capacitance=c
+    )
+    assert cs == pytest.approx(ca / (2 * c), rel=1e-15)
+    with pytest.raises(InputError, match="capacitance"):
+        sensor_coefficient(
+            youngs_modulus=ep, d31=d31, width=b, beam_thickness=tb, thickness=tp, capacitance=0
+        )
+    with pytest.raises(InputError, match="thickness"):
+        actuator_coefficient(youngs_modulus=ep, d31=d31, width=b, beam_thickness=tb, thickness=-1)
+
+
+# ----------------------------------------------------------------- stepped beam
+
+
+def test_beam_layout_is_2n_plus_1_segments() -> None:
+    beam = smartlink_beam("smartlink", merge=False)
+    mdl = load_model("smartlink")
+    assert len(beam.segments) == 2 * len(mdl.pzt) + 1
+    assert sum(s.length for s in beam.segments) == pytest.approx(mdl.beam.length, rel=1e-14)
+    ends = np.cumsum([s.length for s in beam.segments])
+    for p in mdl.pzt:
+        assert np.min(np.abs(ends - (p.center + p.length / 2))) < 1e-14
+    assert beam.right.mass == pytest.approx(0.0132)
+    # J(M) rule of the model file (parameters.md): 5.34e-5 M + 3.20e-4 M^2
+    assert beam.right.rotary_inertia == pytest.approx(5.34e-5 * 0.0132 + 3.2e-4 * 0.0132**2)
+    assert smartlink_beam("smartlink", uniform=True).segments.__len__() == 1
+
+
+def test_zero_thickness_stepped_equals_uniform() -> None:
+    """Acceptance: PZT segments of zero thickness -> the uniform beam, to 1e-9."""
+    for scale in (0.0, 1.0, 4.0):
+        stepped = smartlink(
+            "smartlink", tip_mass_scale=scale, n_modes=6, pzt_thickness_scale=0.0, merge=False
+        )
+        uni = smartlink("smartlink", tip_mass_scale=scale, n_modes=6, uniform=True)
+        assert len(stepped.modes.beam.segments) == 7 and len(uni.modes.beam.segments) == 1
+        assert np.allclose(stepped.omega, uni.omega, rtol=1e-9, atol=0)
+        x = np.linspace(0, stepped.beam_length, 57)
+        for d in (0, 1, 2):
+            a = stepped.modes.evaluate(x, derivative=d)
+            b = uni.modes.evaluate(x, derivative=d)
+            assert np.allclose(a, b, rtol=0, atol=1e-9 * np.abs(b).max())
+        assert np.allclose(
+            stepped.b_modal, uni.b_modal, rtol=0, atol=1e-9 * np.abs(uni.b_modal).max()
+        )
+        assert np.allclose(
+            stepped.c_modal, uni.c_modal, rtol=0, atol=1e-9 * np.abs(uni.c_modal).max()
+        )
+
+
+def _cantilever_tip_roots(mu: float, j: float, n: int) -> np.ndarray:
+    """lambda = beta L of a cantilever with tip mass ratio mu = M/(mL), inertia j = J/(mL^3).
+
+    Frequency equation (divided by cosh): 1 + c ch + lam mu (c sh - s ch)
+    - lam^3 j (ch s + sh c) + lam^4 mu j (1 - c ch) = 0  (Laura, Pombo & Susemihl,
+    J. Sound Vib. 37(2), 1974; reduces to the brief's equation for j = 0 and to
+    1 + cos cosh = 0 for mu = j = 0).
+    """
+
+    def f(lam: float) -> float:
+        c, s, ch, sh = np.cos(lam), np.sin(lam), np.cosh(lam), np.sinh(lam)
+        return float(
+            (
+                1
+                + c * ch
+                + lam * mu * (c * sh - s * ch)
+                - lam**3 * j * (ch * s + sh * c)
+                + lam**4 * mu * j * (1 - c * ch)
+            )
+            / ch
+        )
+
+    grid = np.linspace(0.05, (n + 2) * np.pi, 40000)
+    vals = np.array([f(g) for g in grid])
+    idx = np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))
+    return np.array([brentq(f, grid[i], grid[i + 1], xtol=1e-15) for i in idx[:n]])
+
+
+@pytest.mark.parametrize("scale", [0.0, 1.0, 4.0, 10.0])
+def test_single_segment_reproduces_cantilever_with_tip_mass(scale: float) -> None:
+    link = smartlink("smartlink", tip_mass_scale=scale, n_modes=4, uniform=True)
+    bm = load_model("smartlink").beam
+    m = bm.density * bm.width * bm.thickness
+    ei = bm.youngs_modulus * bm.width * bm.thickness**3 / 12
+    mass, inertia = tip_properties("smartlink", scale)
+    lam = _cantilever_tip_roots(mass / (m * bm.length), inertia / (m * bm.length**3), 4)
+    omega = lam**2 / bm.length**2 * np.sqrt(ei / m)
+    assert np.allclose(link.omega, omega, rtol=1e-9)
+    if scale == 0.0:  # 1.875104, 4.694091, 7.854757 (Blevins Table 8-1)
+        assert np.allclose(lam[:3], [1.875104, 4.694091, 7.854757], atol=1e-6)
+
+
+def test_stepped_matches_independent_fe(nominal: object) -> None:
+    link = nominal
+    beam = link.modes.beam
+    segs = [(s.length, s.EI, s.mass_per_length) for s in beam.segments]
+    om, x, phi = fe_modes(segs, beam.right.mass, beam.right.rotary_inertia, 5, n_elements=100)
+    assert np.allclose(link.omega[:5], om, rtol=1e-6)
+    # mode shapes and slopes at the FE nodes (sign: positive tip displacement in the FE)
+    w = link.mode_shapes(x)[:, :5]
+    sgn = np.sign(w[-1])
+    assert np.allclose(w * sgn, phi[0::2], atol=1e-5 * np.abs(phi).max())
+    assert np.allclose(link.slopes(x)[:, :5] * sgn, phi[1::2], atol=1e-5 * np.abs(phi[1::2]).max())
+
+
+def test_orthonormal_with_tip_inertia(nominal: object) -> None:
+    """Eq. (4.6): sum_i int m_i phi_r phi_s + M phi_r(L) phi_s(L) + J phi_r' phi_s'(L) = delta."""
+    link = nominal
+    beam = link.modes.beam
+    g, wq = np.polynomial.legendre.leggauss(40)
+    total = np.zeros((link.n_modes, link.n_modes))
+    x0 = 0.0
+    for s in beam.segments:
+        xq = x0 + (g + 1) * s.length / 2
+        phi = link.mode_shapes(xq)
+        total += s.mass_per_length * (phi * (wq * s.length / 2)[:, None]).T @ phi
+        x0 += s.length
+    tip = link.mode_shapes(np.array([link.beam_length]))[0]
+    tip_slope = link.slopes(np.array([link.beam_length]))[0]
+    total += beam.right.mass * np.outer(tip, tip) + beam.right.rotary_inertia * np.outer(
+        tip_slope, tip_slope
+    )
+    assert np.allclose(total, np.eye(link.n_modes), atol=1e-9)
+
+
+def test_moment_continuous_and_strain_jumps(nominal: object) -> None:
+    # Fig. 4.6: phi'' jumps at the PZT ends by EI_bare / EI_pzt; EI phi'' is continuous.
+    link = nominal
+    segs = smartlink_beam("smartlink").segments
+    ends = np.cumsum([s.length for s in segs])[:-1]
+    eps = 1e-9
+    for k, xe in enumerate(ends):
+        left = link.modal_strains(np.array([xe - eps]))[0]
+        right = link.modal_strains(np.array([xe + eps]))[0]
+        assert np.allclose(segs[k].EI * left, segs[k + 1].EI * right, rtol=1e-5, atol=1e-8)
+    with pytest.raises(InputError, match="x must lie"):
+        link.mode_shapes(np.array([1.0]))
+
+
+# ----------------------------------------------------------------- electromechanics
+
+
+def test_b_and_c_from_slope_differences(nominal: object) -> None:
+    link = nominal
+    mdl = load_model("smartlink")
+    for j, p in enumerate(mdl.pzt):
+        a = link.slopes(np.array([p.center - p.length / 2, p.center + p.length / 2]))
+        s = link.slopes(np.array([p.center - p.sensor_length / 2, p.center + p.sensor_length / 2]))
+        assert np.allclose(link.b_modal[:, j], link.actuator_coefficients[j] * (a[1] - a[0]))
+        assert np.allclose(
+            link.c_modal[j], mdl.sensor.gain * link.sensor_coefficients[j] * (s[1] - s[0])
+        )
+
+
+def test_frf_state_space_and_python_control_agree(nominal: object) -> None:
+    """Eq. (4.17) by modal sum == eq. (4.16) state space == flexpkm.systems == control."""
+    from flexpkm.analysis.controllability import smartlink_modal_system
+    from flexpkm.systems import StateSpace
+
+    link = nominal
+    w = np.linspace(10.0, 30000.0, 301)
+    h = link.frf(w)
+    assert h.shape == (3, 3, w.size)
+    a, b, c, d = link.state_matrices()
+    ss = StateSpace(a, b, c, d)
+    assert np.allclose(ss.frf(w), h, rtol=1e-9, atol=1e-12 * np.abs(h).max())
+    ms = smartlink_modal_system(link)
+    assert np.allclose(ms.frf(w), h, rtol=1e-9, atol=1e-12 * np.abs(h).max())
+    sys_c = ms.to_state_space().to_control()
+    resp = sys_c(1j * w[::50])  # python-control evaluates the transfer matrix at s
+    assert np.allclose(resp, h[:, :, ::50], rtol=1e-8, atol=1e-12 * np.abs(h).max())
+    # reciprocity is not expected (actuator and sensor spans differ); collocated diagonal:
+    assert np.all(link.residues[np.arange(3), np.arange(3), :3] > 0)
+
+
+@pytest.mark.parametrize("pair", [1, 2, 3])
+def test_collocated_interlacing(nominal: object, pair: int) -> None:
+    """Acceptance: poles and zeros of G_jj interlace over the first three modes and the
+    residues there share one sign.  Zeros of the undamped G_jj (10 modes) located by the
+    sign changes of sum_r F_r / (w_r^2 - w^2) between consecutive poles."""
+    link = nominal
+    f = link.residues[pair - 1, pair - 1]
+    om = link.omega
+    assert np.all(f[:3] > 0)
+    for r in range(3):
+        lo, hi = om[r] * (1 + 1e-6), om[r + 1] * (1 - 1e-6)
+        g = lambda w: float(np.sum(f / (om**2 - w**2)))  # noqa: E731
+        assert g(lo) < 0 < g(hi), f"no zero between modes {r + 1} and {r + 2}"
+        z = brentq(g, lo, hi)
+        assert om[r] < z < om[r + 1]
+
+
+def test_near_collocation_breaks_at_higher_modes(nominal: object) -> None:
+    """The sensor (10 mm) and actuator (40 mm) spans differ, so a residue
+    C_a C_s dphi'_act dphi'_sen turns negative once the curvature changes sign inside a
+    transducer (half wavelength ~ transducer length).  With the embedded layout all
+    residues are positive through mode 8 for every pair (modes 1-3 are what the thesis
+    controls); pair 2's residue of mode 10 (~82,960 rad/s, 13 kHz, half wavelength
+    ~ 25 mm < 40 mm transducer) is negative: near-collocation breaks there."""
+    link = nominal
+    for j in range(3):
+        assert np.all(link.residues[j, j, :8] > 0)
+    assert link.residues[1, 1, 9] < 0
+
+
+# ----------------------------------------------------------------- Table 5.1
+
+
+@pytest.mark.parametrize("scale", [1.0, 4.0])
+def test_table_5_1_frequencies(scale: float) -> None:
+    """Acceptance: the first three resonances within 5 % of Table 5.1 (the [E] geometry
+    was fitted to 0.5 %, shared/parameters.md)."""
+    pd = collocated_plant_data("smartlink", [scale])
+    ref = np.array(TABLE_5_1_OMEGA[scale])
+    assert np.all(np.abs(pd.omega[0] / ref - 1) < 0.005)
+
+
+def test_table_5_1_residues_trend() -> None:
+    """F1 at 1x fixes the one sensor gain [E] (model file); then compare the other five.
+
+    Model (pair 1): F(1x) = 2206, 6806, 8.06e5; F(4x) = 740, 1407, 1.80e5.  F1 at 4x is
+    within 2 % of Table 5.1; F3 within 20-26 %; F2 is 2-2.8x low (mode 2 is "poorly
+    controllable from pair 1", thesis 5.4: its slope difference over the pair nearly
+    cancels, so F2 is very sensitive to the pair's lost position).  All three fall from 1x
+    to 4x as in Table 5.1.
+    """
+    pd = collocated_plant_data("smartlink", [1.0, 4.0], pair=1)
+    t1, t4 = np.array(TABLE_5_1_F[1.0]), np.array(TABLE_5_1_F[4.0])
+    assert pd.residues[0, 0] == pytest.approx(t1[0], rel=0.005)
+    assert pd.residues[1, 0] == pytest.approx(t4[0], rel=0.05)
+    assert np.all(pd.residues[1] < pd.residues[0])  # trend of Table 5.1
+    assert np.all(np.abs(pd.residues[:, 2] / np.array([t1[2], t4[2]]) - 1) < 0.3)
+    # mode 2 is the weakest-coupled mode relative to Table 5.1 for both tip masses
+    ratio = pd.residues / np.array([t1, t4])
+    assert np.all(np.argmin(ratio, axis=1) == 1)
+
+
+def test_plant_data_contract() -> None:
+    pd = collocated_plant_data("smartlink", np.array([0.0, 1.0, 4.0]), pair=2, n_modes=4)
+    assert pd.omega.shape == (3, 4) and pd.residues.shape == (3, 4) and pd.zeta.shape == (4,)
+    assert pd.pair == 2 and pd.tip_mass_scale.tolist() == [0.0, 1.0, 4.0]
+    for arr in (pd.omega, pd.residues, pd.zeta, pd.tip_mass_scale):
+        assert not arr.flags.writeable
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        pd.pair = 1  # type: ignore[misc]
+    d = pd.to_dict()
+    assert set(d) >= {"pair", "tip_mass_scale", "omega_rad_s", "freq_hz", "residues", "zeta"}
+    assert np.all(np.diff(pd.omega[:, 0]) < 0)  # heavier tip, lower first mode
+    link = smartlink("smartlink", tip_mass_scale=4.0, n_modes=4)
+    assert np.allclose(pd.residues[2], link.residues[1, 1])
+    with pytest.raises(InputError, match="pair must be <= 3"):
+        collocated_plant_data("smartlink", [1.0], pair=4)
+    with pytest.raises(InputError, match="pair must be >= 1"):
+        collocated_plant_data("smartlink", [1.0], pair=0)
+    with pytest.raises(InputError, match="tip_mass_scales"):
+        collocated_plant_data("smartlink", [-1.0])
+    with pytest.raises(InputError, match="tip_mass_scales"):
+        collocated_plant_data("smartlink", [])
+
+
+def test_damping_per_mode_repeats_last() -> None:
+    mdl = load_model("smartlink", ["damping.zeta=[0.02, 0.005]"])
+    link = smartlink(mdl, n_modes=4)
+    assert link.zeta.tolist() == [0.02, 0.005, 0.005, 0.005]
+
+
+@settings(max_examples=6, deadline=None)
+@given(s1=st.floats(0.0, 10.0), ds=st.floats(0.05, 5.0))
+def test_heavier_tip_lowers_every_frequency(s1: float, ds: float) -> None:
+    # Rayleigh: adding mass and inertia can only lower each natural frequency.
+    a = smartlink("smartlink", tip_mass_scale=s1, n_modes=3)
+    b = smartlink("smartlink", tip_mass_scale=s1 + ds, n_modes=3)
+    assert np.all(b.omega < a.omega)
+
+
+# ----------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize(
+    ("overrides", "fragments"),
+    [
+        (["pzt.2.center=0.075"], ["pzt.1", "pzt.2", "overlap"]),
+        (["pzt.3.center=0.15"], ["pzt.3", "leaves the beam", "pzt.3.center"]),
+        (["pzt.1.center=0.01"], ["pzt.1", "leaves the beam"]),
+        (["pzt.2.thickness=0"], ["pzt.2.thickness", "greater than 0"]),
+        (["pzt.1.thickness=-1e-4"], ["pzt.1.thickness"]),
+        (["pzt.3.sensor_length=0.05"], ["pzt.3.sensor_length"]),
+        (["pzt.2.width=0.5"], ["pzt.2.width"]),
+        (["tip.rotary_inertia=1e-6"], ["tip.rotary_inertia", "polynomial"]),
+        (["tip.inertia_rule='fixed'"], ["tip.inertia_coefficients"]),
+        (["base.condition='glued'"], ["base.condition"]),
+    ],
+)
+def test_bad_layout_names_pair_and_key(overrides: list[str], fragments: list[str]) -> None:
+    with pytest.raises(ModelFileError) as exc:
+        load_model("smartlink", overrides)
+    for frag in fragments:
+        assert frag in str(exc.value)
+
+
+def test_missing_d31_names_pair(tmp_path: object) -> None:
+    from pathlib import Path
+
+    from flexpkm.models import load_raw
+
+    raw, _ = load_raw("smartlink")
+    del raw["pzt"][1]["d31"]
+
+    # write a minimal TOML by hand (strings, floats, lists, tables)
+    def val(v: object) -> str:
+        if isinstance(v, str):
+            return '"' + v + '"'
+        if isinstance(v, list):
+            return "[" + ", ".join(val(x) for x in v) + "]"
+        return repr(v)
+
+    out = [f"{k} = {val(v)}" for k, v in raw.items() if not isinstance(v, (dict, list))]
+    for k, v in raw.items():
+        if isinstance(v, dict):
+            out.append(f"[{k}]")
+            out += [f"{a} = {val(b)}" for a, b in v.items()]
+        elif isinstance(v, list):
+            for item in v:
+                out.append(f"[[{k}]]")
+                out += [f"{a} = {val(b)}" for a, b in item.items()]
+    p = Path(str(tmp_path)) / "bad.toml"
+    p.write_text("\n".join(out) + "\n")
+    with pytest.raises(ModelFileError, match=r"missing key 'pzt\.2\.d31'"):
+        load_model(p)
+
+
+def test_other_base_conditions_and_no_tip() -> None:
+    # Any end condition is allowed; pinned-free has one rigid mode (not reported).
+    pinned = smartlink(load_model("smartlink", ["base.condition='pinned'"]), n_modes=3)
+    assert pinned.modes.rigid_modes == 1 and np.all(pinned.omega > 0)
+    clamped = smartlink("smartlink", tip_mass_scale=0.0, n_modes=3)
+    assert clamped.tip_mass == 0.0 and clamped.tip_inertia == 0.0
+    with pytest.raises(InputError, match="tip_mass_scale"):
+        smartlink("smartlink", tip_mass_scale=-1.0)
+    with pytest.raises(InputError, match="n_modes"):
+        smartlink("smartlink", n_modes=0)
+    with pytest.raises(ModelFileError, match="kind"):
+        smartlink("mmt")

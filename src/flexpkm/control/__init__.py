@@ -1,1 +1,100 @@
-"""flexpkm.control layer (see shared/design.md)."""
+"""Robust vibration control of the smart link: IRC schemes, tuning, QFT, discretisation.
+
+Layer ``control`` (see shared/design.md): builds on :mod:`flexpkm.systems` and, for the
+smart-link plant, :mod:`flexpkm.piezo`.
+
+References
+----------
+Thesis chapter 5.
+"""
+
+from flexpkm.control.closed_loop import (
+    ClosedLoopFRF,
+    TimeResponse,
+    attenuation_db,
+    chirp,
+    closed_loop_frf,
+    default_omega,
+    time_response,
+)
+from flexpkm.control.discrete import (
+    DiscreteController,
+    DiscreteLoop,
+    bessel_filter,
+    check_sample_rate,
+    discrete_loop,
+    discretise,
+)
+from flexpkm.control.export import c_header, export_c_header, export_json
+from flexpkm.control.irc import (
+    SCHEMES,
+    GainRange,
+    IRCController,
+    closed_loop_matrices,
+    closed_loop_poles,
+    equivalent_plant_modal,
+    stable_gain_range,
+)
+from flexpkm.control.plants import (
+    PlantFamily,
+    family_from_ranges,
+    load_plant_ranges,
+    smartlink_family,
+    table51_family,
+)
+from flexpkm.control.study import ControlStudy, SchemeResult, compare_schemes, evaluate_scheme
+from flexpkm.control.tuning import (
+    SingleModeOptimum,
+    TuningResult,
+    choose_feedthrough,
+    feedthrough_limit,
+    irc_zero,
+    sampled_gain_limit,
+    single_mode_optimum,
+    tune_irc,
+    tune_shift_gain,
+)
+
+__all__ = [
+    "SCHEMES",
+    "ClosedLoopFRF",
+    "ControlStudy",
+    "DiscreteController",
+    "DiscreteLoop",
+    "GainRange",
+    "IRCController",
+    "PlantFamily",
+    "SchemeResult",
+    "SingleModeOptimum",
+    "TimeResponse",
+    "TuningResult",
+    "attenuation_db",
+    "bessel_filter",
+    "c_header",
+    "check_sample_rate",
+    "chirp",
+    "choose_feedthrough",
+    "closed_loop_frf",
+    "closed_loop_matrices",
+    "closed_loop_poles",
+    "compare_schemes",
+    "default_omega",
+    "discrete_loop",
+    "discretise",
+    "equivalent_plant_modal",
+    "evaluate_scheme",
+    "export_c_header",
+    "export_json",
+    "family_from_ranges",
+    "feedthrough_limit",
+    "irc_zero",
+    "load_plant_ranges",
+    "sampled_gain_limit",
+    "single_mode_optimum",
+    "smartlink_family",
+    "stable_gain_range",
+    "table51_family",
+    "time_response",
+    "tune_irc",
+    "tune_shift_gain",
+]

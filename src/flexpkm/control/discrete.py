@@ -1,0 +1,371 @@
+"""Discretisation of the IRC controllers for a real-time target (thesis section 5.4.2).
+
+The sampled loop model: the controller ``K_d(z)`` runs at ``fs`` (default 4 kHz), its output
+is applied one sample later (computation delay) through a zero-order hold (DAC), and the
+sensor passes a 4-pole Bessel anti-aliasing filter (2.5 kHz) before the ADC.  The plant
+(and the filter) are discretised exactly for the ZOH (step-invariant); the disturbance is
+produced by the same DAC.
+
+References
+----------
+Thesis section 5.4.2 (LabVIEW RT target at 4 kHz, NI SCXI 1531 with a 4-pole Bessel
+filter of 2.5 kHz cut-off).
+G. F. Franklin, J. D. Powell, M. Workman, *Digital Control of Dynamic Systems*, 3rd ed.,
+Addison-Wesley 1998, ch. 6 (ZOH equivalent, Tustin with prewarping).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.signal as sig
+from numpy.typing import ArrayLike, NDArray
+
+from flexpkm._validation import (
+    check_array,
+    check_choice,
+    check_int,
+    check_positive,
+    readonly,
+)
+from flexpkm.control.irc import IRCController
+from flexpkm.control.plants import PlantFamily
+from flexpkm.errors import InputError
+
+__all__ = [
+    "METHODS",
+    "DiscreteController",
+    "DiscreteLoop",
+    "bessel_filter",
+    "check_sample_rate",
+    "discrete_loop",
+    "discretise",
+]
+
+METHODS = ("zoh", "tustin", "prewarp")
+
+
+def bessel_filter(order: int = 4, cutoff_hz: float = 2500.0) -> tuple[NDArray[Any], NDArray[Any]]:
+    """Analog Bessel low-pass ``(b, a)`` with -3 dB at ``cutoff_hz`` (scipy ``norm='mag'``).
+
+    References
+    ----------
+    Thesis section 5.4.2 ("4-pole low-pass Bessel filter of 2.5 kHz cut-off").
+    """
+    n = check_int("order", order, lo=1, hi=10)
+    fc = check_positive("cutoff_hz", cutoff_hz)
+    b, a = sig.bessel(n, 2 * np.pi * fc, btype="low", analog=True, norm="mag")
+    return readonly(np.asarray(b, float)), readonly(np.asarray(a, float))
+
+
+def check_sample_rate(fs_hz: float, family: PlantFamily, target_modes: ArrayLike) -> list[str]:
+    """Validate ``fs`` against the targeted modes; return warnings.
+
+    Raises
+    ------
+    InputError
+        If ``fs_hz <= 2 f_max`` with ``f_max`` the highest targeted natural frequency of
+        the family (Nyquist).
+
+    Returns
+    -------
+    list of str
+        A warning when ``fs < 10 f_max`` (phase loss of the delay and ZOH then matters).
+    """
+    fs = check_positive("fs_hz", fs_hz)
+    modes = [int(m) - 1 for m in np.atleast_1d(np.asarray(target_modes))]
+    f_max = float(np.max(family.omega[:, modes])) / (2 * np.pi)
+    if fs <= 2 * f_max:
+        raise InputError(
+            f"fs_hz must be > 2 x the highest targeted mode ({2 * f_max:.1f} Hz), got {fs:g}"
+        )
+    if fs < 10 * f_max:
+        return [
+            f"fs_hz = {fs:g} is below 10 x the highest targeted mode ({f_max:.1f} Hz): "
+            "expect phase loss from the ZOH and the one-sample delay"
+        ]
+    return []
+
+
+@dataclass(frozen=True)
+class DiscreteController:
+    """A discrete controller ``u = -K_d(z) y`` (i.e. ``b/a`` is ``-K_fb``'s negative).
+
+    Attributes
+    ----------
+    b, a : ndarray
+        Numerator and denominator of ``U(z)/Y(z) = -K_d(z)`` in powers of ``z^-1``.
+    fs_hz : float
+        Sample rate [Hz].
+    method : str
+        ``"zoh"``, ``"tustin"`` or ``"prewarp"``.
+    prewarp_hz : float
+        Prewarping frequency [Hz] (NaN unless ``method == "prewarp"``).
+    scheme : str
+
+    References
+    ----------
+    Thesis section 5.4.2.
+    """
+
+    b: NDArray[np.float64]
+    a: NDArray[np.float64]
+    fs_hz: float
+    method: str
+    prewarp_hz: float = float("nan")
+    scheme: str = ""
+    warnings: tuple[str, ...] = field(default=())
+
+    def frf(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """``-K_d(e^{i w T})`` at ``omega`` [rad/s], shape ``(n_freq,)``."""
+        w = check_array("omega", omega, ndim=1)
+        _, h = sig.freqz(self.b, self.a, worN=w / self.fs_hz)
+        return readonly(np.asarray(h))
+
+    def sos(self) -> NDArray[np.float64]:
+        """Second-order sections ``(n_sections, 6)`` of ``-K_d(z)`` (scipy ``tf2sos``)."""
+        return readonly(np.atleast_2d(sig.tf2sos(self.b, self.a)))
+
+    def state_space(self) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any]]:
+        """Discrete ``(A, B, C, D)`` of ``u = -K_d y``."""
+        A, B, C, D = sig.tf2ss(self.b, self.a)
+        return np.atleast_2d(A), np.atleast_2d(B), np.atleast_2d(C), np.atleast_2d(D)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready description (what :func:`flexpkm.control.export.export_json` writes)."""
+        return {
+            "scheme": self.scheme,
+            "fs_hz": self.fs_hz,
+            "method": self.method,
+            "prewarp_hz": None if np.isnan(self.prewarp_hz) else self.prewarp_hz,
+            "b": self.b.tolist(),
+            "a": self.a.tolist(),
+            "sos": self.sos().tolist(),
+            "convention": "u[k] = sosfilt(sos, y)[k]: controller output for the sensor "
+            "input y (negative feedback already included)",
+            "warnings": list(self.warnings),
+        }
+
+
+def discretise(
+    controller: IRCController,
+    fs_hz: float = 4000.0,
+    method: str = "tustin",
+    *,
+    prewarp_hz: float | None = None,
+) -> DiscreteController:
+    """Discretise ``-K_fb(s)`` of an IRC scheme.
+
+    Parameters
+    ----------
+    controller : IRCController
+    fs_hz : float
+        Sample rate [Hz] (thesis: 4 kHz).
+    method : {"zoh", "tustin", "prewarp"}
+        Step-invariant, bilinear, or bilinear prewarped at ``prewarp_hz`` (exact response
+        at that frequency).
+    prewarp_hz : float, optional
+        Needed for ``"prewarp"``; must be below ``fs/2``.
+
+    References
+    ----------
+    Franklin, Powell, Workman (1998), sections 6.3.1-6.3.2.
+    """
+    fs = check_positive("fs_hz", fs_hz)
+    check_choice("method", method, METHODS)
+    num, den = controller.feedback_tf()
+    b_s, a_s = -np.asarray(num), np.asarray(den)
+    pw = float("nan")
+    if method == "zoh":
+        bz, az, _ = sig.cont2discrete((b_s, a_s), 1.0 / fs, method="zoh")
+        bz = np.atleast_1d(np.squeeze(bz))
+    else:
+        fs_eff = fs
+        if method == "prewarp":
+            if prewarp_hz is None:
+                raise InputError("method='prewarp' needs prewarp_hz")
+            pw = check_positive("prewarp_hz", prewarp_hz)
+            if pw >= fs / 2:
+                raise InputError(f"prewarp_hz must be < fs_hz/2 = {fs / 2:g}, got {pw:g}")
+            wp = 2 * np.pi * pw
+            fs_eff = wp / (2 * np.tan(wp / (2 * fs)))
+        bz, az = sig.bilinear(b_s, a_s, fs=fs_eff)
+    bz, az = np.asarray(bz, float), np.asarray(az, float)
+    # drop leading zero coefficients of the numerator (ZOH of a strictly proper part)
+    bz = np.trim_zeros(bz, "f") if np.any(bz) else np.zeros(1)
+    bz = np.concatenate([np.zeros(len(az) - len(bz)), bz]) if len(bz) < len(az) else bz
+    return DiscreteController(
+        b=readonly(bz / az[0]),
+        a=readonly(az / az[0]),
+        fs_hz=fs,
+        method=method,
+        prewarp_hz=pw,
+        scheme=controller.scheme,
+    )
+
+
+@dataclass(frozen=True)
+class DiscreteLoop:
+    """Sampled closed loop of one plant.
+
+    Attributes
+    ----------
+    A, B, C : ndarray
+        Discrete closed-loop state space from the DAC disturbance to ``y`` (plant output
+        at the sample instants, before the filter).
+    poles : ndarray
+        Closed-loop eigenvalues (z-plane).
+    stable : bool
+        ``max |pole| < 1``.
+    fs_hz : float
+    delay_samples : int
+    aa_cutoff_hz : float
+        Anti-aliasing cut-off [Hz] (NaN if none).
+
+    References
+    ----------
+    Thesis section 5.4.2.
+    """
+
+    A: NDArray[np.float64]
+    B: NDArray[np.float64]
+    C: NDArray[np.float64]
+    poles: NDArray[np.complex128]
+    stable: bool
+    fs_hz: float
+    delay_samples: int
+    aa_cutoff_hz: float
+
+    @property
+    def spectral_radius(self) -> float:
+        """``max |pole|``."""
+        return float(np.max(np.abs(self.poles)))
+
+    def frf(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """``y/d`` at ``z = exp(i w / fs)``, shape ``(n_freq,)``."""
+        w = check_array("omega", omega, ndim=1)
+        z = np.exp(1j * w / self.fs_hz)
+        n = self.A.shape[0]
+        out = np.empty(w.shape[0], dtype=complex)
+        for j, zj in enumerate(z):
+            out[j] = (self.C @ np.linalg.solve(zj * np.eye(n) - self.A, self.B))[0, 0]
+        return readonly(out)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        return {
+            "stable": self.stable,
+            "spectral_radius": self.spectral_radius,
+            "fs_hz": self.fs_hz,
+            "delay_samples": self.delay_samples,
+            "aa_cutoff_hz": None if np.isnan(self.aa_cutoff_hz) else self.aa_cutoff_hz,
+        }
+
+
+def zoh_plant(
+    family: PlantFamily,
+    i: int,
+    fs_hz: float,
+    *,
+    aa_order: int = 4,
+    aa_cutoff_hz: float | None = 2500.0,
+) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any]]:
+    """ZOH-equivalent ``(Ad, Bd, Cm, Cy)`` of plant ``i`` with the AA filter on the sensor.
+
+    ``Cm`` gives the filtered (measured) output, ``Cy`` the plant output.
+    """
+    A, B, C = family.state_space(i)
+    ng = A.shape[0]
+    if aa_cutoff_hz is not None:
+        bf, af = bessel_filter(aa_order, aa_cutoff_hz)
+        Af, Bf, Cf, Df = sig.tf2ss(bf, af)
+        nf = Af.shape[0]
+        Ac = np.block([[A, np.zeros((ng, nf))], [Bf @ C, Af]])
+        Bc = np.vstack([B, np.zeros((nf, 1))])
+        Cm = np.hstack([Df @ C, Cf])
+    else:
+        Ac, Bc, Cm = A, B, C
+    Cy = np.hstack([C, np.zeros((1, Ac.shape[0] - ng))])
+    Ad, Bd, *_ = sig.cont2discrete((Ac, Bc, Cm, np.zeros((1, 1))), 1.0 / fs_hz, method="zoh")
+    return np.asarray(Ad), np.asarray(Bd), np.asarray(Cm), Cy
+
+
+def assemble_loop(
+    Ad: NDArray[Any],
+    Bd: NDArray[Any],
+    Cm: NDArray[Any],
+    Cy: NDArray[Any],
+    dctrl: DiscreteController,
+    nd: int,
+) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any]]:
+    """Closed-loop ``(A, B, C)`` from the DAC disturbance to ``y`` with ``nd`` delays."""
+    Ak, Bk, Ck, Dk = dctrl.state_space()
+    nx, nk = Ad.shape[0], Ak.shape[0]
+    n = nx + nk + nd
+    Acl = np.zeros((n, n))
+    Bcl = np.zeros((n, 1))
+    Acl[:nx, :nx] = Ad
+    Bcl[:nx] = Bd
+    Acl[nx : nx + nk, :nx] = Bk @ Cm
+    Acl[nx : nx + nk, nx : nx + nk] = Ak
+    if nd == 0:
+        Acl[:nx, :nx] += Bd @ Dk @ Cm
+        Acl[:nx, nx : nx + nk] += Bd @ Ck
+    else:
+        w0 = nx + nk
+        Acl[:nx, w0 + nd - 1] = Bd[:, 0]
+        Acl[w0, :nx] = (Dk @ Cm)[0]
+        Acl[w0, nx : nx + nk] = Ck[0]
+        for j in range(1, nd):
+            Acl[w0 + j, w0 + j - 1] = 1.0
+    Ccl = np.zeros((1, n))
+    Ccl[:, :nx] = Cy
+    return Acl, Bcl, Ccl
+
+
+def discrete_loop(
+    dctrl: DiscreteController,
+    family: PlantFamily,
+    i: int | None = None,
+    *,
+    delay_samples: int = 1,
+    aa_order: int = 4,
+    aa_cutoff_hz: float | None = 2500.0,
+) -> DiscreteLoop:
+    """Discrete closed loop: ZOH plant (+ Bessel AA filter), ``delay_samples`` delay, ``K_d``.
+
+    Parameters
+    ----------
+    dctrl : DiscreteController
+    family : PlantFamily
+    i : int, optional
+        Plant index (default nominal).
+    delay_samples : int
+        Computation delay (thesis target: one sample).
+    aa_order, aa_cutoff_hz : int, float or None
+        Anti-aliasing Bessel filter; ``None`` for none.
+
+    References
+    ----------
+    Thesis section 5.4.2; Franklin et al. (1998) section 6.2 (ZOH equivalent).
+    """
+    idx = family.nominal if i is None else check_int("i", i, lo=0, hi=family.n_plants - 1)
+    nd = check_int("delay_samples", delay_samples, lo=0, hi=20)
+    Ad, Bd, Cm, Cy = zoh_plant(
+        family, idx, dctrl.fs_hz, aa_order=aa_order, aa_cutoff_hz=aa_cutoff_hz
+    )
+    fc = float("nan") if aa_cutoff_hz is None else float(aa_cutoff_hz)
+    Acl, Bcl, Ccl = assemble_loop(Ad, Bd, Cm, Cy, dctrl, nd)
+    poles = np.linalg.eigvals(Acl)
+    return DiscreteLoop(
+        A=readonly(Acl),
+        B=readonly(Bcl),
+        C=readonly(Ccl),
+        poles=readonly(poles),
+        stable=bool(np.max(np.abs(poles)) < 1.0),
+        fs_hz=dctrl.fs_hz,
+        delay_samples=nd,
+        aa_cutoff_hz=fc,
+    )

@@ -1,0 +1,417 @@
+"""Integral resonant control: standard, resonance-shifted and modified schemes.
+
+Sign conventions (all three schemes)
+------------------------------------
+The plant is the collocated family of :mod:`flexpkm.control.plants` (positive residues).
+The disturbance ``d`` enters at the plant input (the PZT actuator), ``y`` is the sensor
+voltage, and each scheme is, seen from the plant, a SISO negative-feedback law
+
+    u = -K_fb(s) y + d,      y = G(s) u,
+
+so ``y/d = G / (1 + K_fb G)`` and the physical loop gain is ``K_fb G``.
+
+* Standard IRC (Aphale, Fleming, Moheimani 2007; thesis section 5.2.1, Fig. 5.1): the
+  feed-through ``delta`` (< 0 for positive residues) gives ``G_delta = G + delta`` the
+  alternating zero-pole pattern (eq. 5.4) and the compensator ``C(s) = -k/(s + p)`` closes
+  ``u = -C(s) y_delta`` (negative feedback of a *negative* integrator). Moving the
+  feed-through into the controller (Fig. 5.1b, eq. 5.5) gives
+  ``K_fb = C/(1 + C delta) = -k / (s + p - k delta)`` acting on ``y`` alone.
+* Resonance-shifted IRC (Namavar, Fleming, Aphale 2013; section 5.2.2, Fig. 5.2): an inner
+  unity-feedback loop with the constant gain ``K`` in the *feed-forward* path,
+  ``u = K (w - y)``, gives ``G_rs = K G / (1 + K G)`` (eq. 5.6: modes shifted to
+  ``sqrt(omega_r^2 + K F_r)`` when the coupling is neglected); the standard IRC
+  (same k, p, delta) then closes ``w = -K_eq y`` around it: ``K_fb = K (1 + C_eq)``.
+* Modified IRC (thesis section 5.2.3, Figs 5.3-5.4): ``K`` moved to the *feedback* path,
+  ``u = w - K y``, so ``G_mod = G / (1 + K G)`` (eq. 5.7) and ``K_fb = K + C_eq``.
+
+The extraction of the thesis lost equations (5.4)-(5.7); the forms above are reconstructed
+from the cited papers' published block diagrams and from the surviving text ("the natural
+frequencies of the equivalent plant ... are increased to sqrt(omega_r^2 + K F_r)"; "for
+K > 1 the equivalent transfer function of the proposed IRC scheme is smaller than those
+of the resonance-shifted IRC and the standard IRC").
+
+For QFT (section 5.3) the loop of each scheme is ``L = C (G_x + delta)`` with ``G_x`` the
+scheme's equivalent plant (``G``, ``G_rs`` or ``G_mod``), as in the thesis ("for the
+standard IRC scheme the loop gain is C (G + delta)").
+
+References
+----------
+Thesis section 5.2, eq. (5.4)-(5.7), Figs 5.1-5.4.
+S. S. Aphale, A. J. Fleming, S. O. R. Moheimani, "Integral resonant control of collocated
+smart structures", Smart Mater. Struct. 16 (2007) 439-446.
+M. Namavar, A. J. Fleming, S. S. Aphale, "Resonance-shifting integral resonant control
+scheme for increasing the positioning bandwidth of nanopositioners", ECC 2013.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+from numpy.typing import ArrayLike, NDArray
+
+from flexpkm._validation import check_array, check_choice, check_real, readonly
+from flexpkm.control.plants import PlantFamily
+from flexpkm.errors import InputError
+
+__all__ = [
+    "SCHEMES",
+    "GainRange",
+    "IRCController",
+    "closed_loop_matrices",
+    "closed_loop_poles",
+    "equivalent_plant_modal",
+    "stable_gain_range",
+]
+
+SCHEMES = ("standard-irc", "resonance-shifted-irc", "modified-irc")
+
+
+@dataclass(frozen=True)
+class IRCController:
+    """One IRC scheme with its parameters.
+
+    Attributes
+    ----------
+    scheme : {"standard-irc", "resonance-shifted-irc", "modified-irc"}
+    k : float
+        Integrator gain of ``C(s) = -k/(s + p)`` [rad/s] (> 0).
+    p : float
+        Integrator pole [rad/s] (>= 0; 0 is the pure integrator of Aphale et al.).
+    delta : float
+        Feed-through added to the plant [V/V] (< 0 for positive residues).
+    shift_gain : float
+        Constant gain ``K`` of the resonance-shifted / modified schemes [V/V] (> 0 there;
+        must be 0 for the standard scheme).
+
+    References
+    ----------
+    Thesis eq. (5.4)-(5.7).
+    """
+
+    scheme: str
+    k: float
+    p: float
+    delta: float
+    shift_gain: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_choice("scheme", self.scheme, SCHEMES)
+        check_real("k", self.k, lo=0.0)
+        check_real("p", self.p, lo=0.0)
+        check_real("delta", self.delta)
+        check_real("shift_gain", self.shift_gain, lo=0.0)
+        if self.scheme == "standard-irc" and self.shift_gain != 0.0:
+            raise InputError("shift_gain must be 0 for the standard-irc scheme")
+
+    def with_(self, **changes: Any) -> IRCController:
+        """Copy with some fields changed (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def p_eq(self) -> float:
+        """Pole of the equivalent compensator ``-k/(s + p - k delta)`` [rad/s] (eq. 5.5)."""
+        return self.p - self.k * self.delta
+
+    def compensator_frf(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """``C(i w) = -k / (i w + p)``, shape ``(n_freq,)``."""
+        w = check_array("omega", omega, ndim=1)
+        return readonly(-self.k / (1j * w + self.p))
+
+    def equivalent_compensator_frf(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """``C_eq = C / (1 + C delta) = -k / (s + p - k delta)`` (thesis eq. 5.5, Fig. 5.1b)."""
+        w = check_array("omega", omega, ndim=1)
+        return readonly(-self.k / (1j * w + self.p_eq))
+
+    def feedback_frf(self, omega: ArrayLike) -> NDArray[np.complex128]:
+        """Physical controller ``K_fb(i w)`` of ``u = -K_fb y + d``, shape ``(n_freq,)``."""
+        c_eq = self.equivalent_compensator_frf(omega)
+        K = self.shift_gain
+        if self.scheme == "standard-irc":
+            return c_eq
+        if self.scheme == "resonance-shifted-irc":
+            return readonly(K * (1.0 + c_eq))
+        return readonly(K + c_eq)
+
+    def feedback_tf(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``K_fb(s)`` as polynomial coefficients ``(num, den)`` in descending powers of s."""
+        pe, k, K = self.p_eq, self.k, self.shift_gain
+        den = np.array([1.0, pe])
+        if self.scheme == "standard-irc":
+            num = np.array([0.0, -k])
+        elif self.scheme == "resonance-shifted-irc":
+            num = np.array([K, K * (pe - k)])
+        else:
+            num = np.array([K, K * pe - k])
+        return readonly(num), readonly(den)
+
+    def controller_state_space(self) -> tuple[float, float, float, float]:
+        """Scalars ``(Ac, Bc, Cc, Dc)``: ``xc' = Ac xc + Bc y``, ``u = Cc xc + Dc y = -K_fb y``."""
+        K = self.shift_gain
+        if self.scheme == "standard-irc":
+            return -self.p_eq, self.k, 1.0, 0.0
+        if self.scheme == "resonance-shifted-irc":
+            return -self.p_eq, K * self.k, 1.0, -K
+        return -self.p_eq, self.k, 1.0, -K
+
+    def equivalent_plant(self, G: ArrayLike) -> NDArray[np.complex128]:
+        """The scheme's equivalent plant from G: ``G``, ``KG/(1+KG)`` or ``G/(1+KG)``.
+
+        Exact (mode coupling included); eq. (5.6)-(5.7) are its uncoupled approximations,
+        see :func:`equivalent_plant_modal`.
+        """
+        g = np.asarray(G, dtype=complex)
+        K = self.shift_gain
+        if self.scheme == "standard-irc":
+            return readonly(g.copy())
+        if self.scheme == "resonance-shifted-irc":
+            return readonly(K * g / (1.0 + K * g))
+        return readonly(g / (1.0 + K * g))
+
+    def qft_plant_frf(self, family: PlantFamily, omega: ArrayLike) -> NDArray[np.complex128]:
+        """QFT plant template ``G_x + delta`` of every plant, shape ``(n_plants, n_freq)``."""
+        return readonly(self.equivalent_plant(family.frf(omega)) + self.delta)
+
+    def loop_frf(self, family: PlantFamily, omega: ArrayLike) -> NDArray[np.complex128]:
+        """QFT loop ``L = C (G_x + delta)``, shape ``(n_plants, n_freq)`` (thesis eq. 5.8)."""
+        return readonly(self.compensator_frf(omega)[None, :] * self.qft_plant_frf(family, omega))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready parameters."""
+        out: dict[str, Any] = {"k": self.k, "p": self.p, "delta": self.delta}
+        if self.scheme != "standard-irc":
+            out["K"] = self.shift_gain
+        return out
+
+
+def equivalent_plant_modal(
+    family: PlantFamily, shift_gain: float, scheme: str
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Uncoupled-mode approximation of the shifted plant (thesis eq. 5.6 / 5.7).
+
+    Returns ``(omega_shifted, residues)`` of shape ``(n_plants, n_modes)``:
+    ``omega_r' = sqrt(omega_r^2 + K F_r)`` and residues ``K F_r`` (resonance-shifted) or
+    ``F_r`` (modified).
+
+    References
+    ----------
+    Thesis eq. (5.6)-(5.7); Namavar et al. (2013).
+    """
+    check_choice("scheme", scheme, SCHEMES[1:])
+    K = check_real("shift_gain", shift_gain, lo=0.0)
+    w = np.sqrt(family.omega**2 + K * family.residues)
+    f = K * family.residues if scheme == "resonance-shifted-irc" else family.residues.copy()
+    return readonly(w), readonly(np.array(f))
+
+
+def closed_loop_matrices(
+    controller: IRCController, family: PlantFamily, i: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Closed-loop state-space of plant ``i``: states ``[plant, controller]``.
+
+    Returns ``A_cl (n, n)``, ``B_d (n, 1)`` (disturbance at the plant input) and
+    ``C_out (2, n)`` whose rows give ``y`` and the control voltage ``u_c = -K_fb y``
+    (the controller's output, without the disturbance).
+    """
+    A, B, C = family.state_space(i)
+    ac, bc, cc, dc = controller.controller_state_space()
+    n = A.shape[0]
+    A_cl = np.zeros((n + 1, n + 1))
+    A_cl[:n, :n] = A + dc * (B @ C)
+    A_cl[:n, n] = cc * B[:, 0]
+    A_cl[n, :n] = bc * C[0]
+    A_cl[n, n] = ac
+    B_d = np.zeros((n + 1, 1))
+    B_d[:n, 0] = B[:, 0]
+    C_out = np.zeros((2, n + 1))
+    C_out[0, :n] = C[0]
+    C_out[1, :n] = dc * C[0]
+    C_out[1, n] = cc
+    return A_cl, B_d, C_out
+
+
+def closed_loop_poles(controller: IRCController, family: PlantFamily) -> NDArray[np.complex128]:
+    """Closed-loop poles of every plant, shape ``(n_plants, 2 n_modes + 1)`` [rad/s]."""
+    out = np.array(
+        [
+            np.sort_complex(np.linalg.eigvals(closed_loop_matrices(controller, family, i)[0]))
+            for i in range(family.n_plants)
+        ]
+    )
+    return readonly(out)
+
+
+def _max_real(A: NDArray[np.float64]) -> float:
+    return float(np.max(np.linalg.eigvals(A).real))
+
+
+@dataclass(frozen=True)
+class GainRange:
+    """Stable range of one controller gain over a plant family.
+
+    Attributes
+    ----------
+    gain : str
+        ``"k"`` or ``"shift_gain"``.
+    lo, hi : float
+        The family's stable interval ``(lo, hi)`` containing the reference gain
+        (``hi = inf`` if never unstable); NaN when empty.
+    per_plant : ndarray, shape (n_plants, 2)
+        Each plant's stable interval containing the reference gain.
+    crossing_omega : float
+        Frequency [rad/s] at which the pole crosses the imaginary axis at ``hi``.
+    reference : float
+        The gain the interval was chosen around.
+    reference_stable : bool
+        Whether the reference gain is stable for every plant.
+
+    References
+    ----------
+    Thesis section 5.4.1 ("the range of the compensator gain to achieve stability ...
+    from the root-locus").
+    """
+
+    gain: str
+    lo: float
+    hi: float
+    per_plant: NDArray[np.float64]
+    crossing_omega: float
+    reference: float
+    reference_stable: bool
+
+    def contains(self, value: float) -> bool:
+        """True if ``lo < value < hi``."""
+        return bool(self.lo < value < self.hi)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        return {
+            "gain": self.gain,
+            "range": [self.lo, self.hi],
+            "crossing_freq_hz": self.crossing_omega / (2 * np.pi),
+            "reference": self.reference,
+            "reference_stable": self.reference_stable,
+        }
+
+
+def _plant_intervals(
+    controller: IRCController, family: PlantFamily, i: int, gain: str, g_max: float
+) -> list[tuple[float, float]]:
+    """Stable intervals of ``gain`` >= 0 for plant ``i`` (exact crossing points).
+
+    ``A_cl(g) = A0 + g A1`` is affine in the gain.  A pole on the imaginary axis means
+    eigenvalues ``lambda`` and ``-lambda`` (or a zero eigenvalue), i.e. a singular
+    Kronecker sum ``A (+) A = A x I + I x A``; its singular gains are the generalised
+    eigenvalues of the pencil ``(A0 (+) A0, -(A1 (+) A1))``.  They are the only points
+    where stability can change; the intervals between them are classified by their
+    midpoints.  Crossings above ``g_max`` are ignored (the interval is then open to inf:
+    "stable up to at least g_max").
+    """
+    A0 = closed_loop_matrices(controller.with_(**{gain: 0.0}), family, i)[0]
+    A1 = closed_loop_matrices(controller.with_(**{gain: 1.0}), family, i)[0] - A0
+    n = A0.shape[0]
+    eye = np.eye(n)
+    S0 = np.kron(A0, eye) + np.kron(eye, A0)
+    S1 = np.kron(A1, eye) + np.kron(eye, A1)
+    with np.errstate(all="ignore"):
+        ev = sla.eigvals(S0, -S1)
+    ok = np.isfinite(ev) & (np.abs(ev.imag) <= 1e-7 * np.maximum(1.0, np.abs(ev))) & (ev.real > 0)
+    cands = np.unique(ev[ok].real)
+    cands = cands[cands <= g_max]
+    pts = [0.0, *cands.tolist()]
+    out: list[tuple[float, float]] = []
+    for a, b in zip(pts, [*pts[1:], np.inf], strict=True):
+        mid = 0.5 * (a + b) if np.isfinite(b) else (2.0 * a if a > 0 else 1.0)
+        if _max_real(A0 + mid * A1) < 0.0:
+            if out and out[-1][1] == a:
+                out[-1] = (out[-1][0], b)
+            else:
+                out.append((a, b))
+    return out
+
+
+def _crossing(controller: IRCController, family: PlantFamily, gain: str, g: float) -> float:
+    best, w = np.inf, np.nan
+    for i in range(family.n_plants):
+        ev = np.linalg.eigvals(closed_loop_matrices(controller.with_(**{gain: g}), family, i)[0])
+        j = int(np.argmax(ev.real))
+        if abs(ev[j].real) < best:
+            best, w = abs(ev[j].real), abs(ev[j].imag)
+    return float(w)
+
+
+def stable_gain_range(
+    controller: IRCController,
+    family: PlantFamily,
+    gain: str | None = None,
+    *,
+    reference: float | None = None,
+    g_max: float | None = None,
+) -> GainRange:
+    """Stable interval of one gain (``k`` or ``shift_gain``) over every plant of a family.
+
+    Parameters
+    ----------
+    controller : IRCController
+        The design; the other parameters stay fixed.
+    family : PlantFamily
+    gain : {"k", "shift_gain"}, optional
+        Default ``"k"`` for the standard scheme, ``"shift_gain"`` otherwise.
+    reference : float, optional
+        The interval containing this gain is returned (default: the controller's value,
+        or the first interval starting at 0 if that is unstable).
+    g_max : float, optional
+        Largest gain searched (default ``1e6 * max(reference, 1)``); ``hi = inf`` means
+        stable at least up to ``g_max``.
+
+    Returns
+    -------
+    GainRange
+        Endpoints are the exact gains at which a closed-loop pole crosses the imaginary
+        axis (see :func:`_plant_intervals`).
+
+    References
+    ----------
+    Thesis section 5.4.1 (root locus); Kronecker-sum test for imaginary-axis eigenvalues:
+    A. J. Laub, *Matrix Analysis for Scientists and Engineers*, SIAM 2005, ch. 13.
+    """
+    family.require_collocated("stable_gain_range")
+    if gain is None:
+        gain = "k" if controller.scheme == "standard-irc" else "shift_gain"
+    check_choice("gain", gain, ("k", "shift_gain"))
+    if gain == "shift_gain" and controller.scheme == "standard-irc":
+        raise InputError("gain='shift_gain' needs the resonance-shifted or modified scheme")
+    ref = float(getattr(controller, gain)) if reference is None else float(reference)
+    cap = 1e6 * max(ref, 1.0) if g_max is None else check_real("g_max", g_max, lo=0.0)
+    per: list[list[tuple[float, float]]] = [
+        _plant_intervals(controller, family, i, gain, cap) for i in range(family.n_plants)
+    ]
+    common = per[0]
+    for ivs in per[1:]:
+        common = [
+            (max(a, c), min(b, d)) for a, b in common for c, d in ivs if max(a, c) < min(b, d)
+        ]
+    chosen = [iv for iv in common if iv[0] < ref < iv[1]]
+    ref_ok = bool(chosen)
+    if not chosen:
+        chosen = common[:1]
+    lo, hi = chosen[0] if chosen else (np.nan, np.nan)
+    pp = np.full((family.n_plants, 2), np.nan)
+    target = ref if ref_ok else (lo + min(hi, lo + 1.0)) / 2 if chosen else np.nan
+    for i, ivs in enumerate(per):
+        for a, b in ivs:
+            if a <= target <= b:
+                pp[i] = (a, b)
+    cross = _crossing(controller, family, gain, hi) if np.isfinite(hi) else np.nan
+    return GainRange(
+        gain=gain,
+        lo=float(lo),
+        hi=float(hi),
+        per_plant=readonly(pp),
+        crossing_omega=cross,
+        reference=ref,
+        reference_stable=ref_ok,
+    )

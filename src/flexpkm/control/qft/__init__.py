@@ -1,0 +1,28 @@
+"""Quantitative Feedback Theory: templates, bounds and worst-case magnitudes (section 5.3).
+
+References
+----------
+Thesis section 5.3; Houpis, Rasmussen, Garcia-Sanz, *Quantitative Feedback Theory*, 2006.
+"""
+
+from flexpkm.control.qft.bounds import (
+    QFTBounds,
+    Template,
+    disturbance_bounds,
+    margins_from_mu,
+    nichols,
+    robust_stability_bounds,
+    template,
+    worst_case_magnitude,
+)
+
+__all__ = [
+    "QFTBounds",
+    "Template",
+    "disturbance_bounds",
+    "margins_from_mu",
+    "nichols",
+    "robust_stability_bounds",
+    "template",
+    "worst_case_magnitude",
+]

@@ -74,3 +74,226 @@ def test_tip_mass_ratio_one() -> None:
     c, s, ch, sh = np.cos(lam), np.sin(lam), np.cosh(lam), np.sinh(lam)
     resid = (1 + c * ch + lam * (c * sh - s * ch)) / ch
     np.testing.assert_allclose(resid, 0.0, atol=1e-12)
+
+
+# ---------------------------------------------------------------------------------------
+# Invariants on random multi-segment beams with random end conditions
+# ---------------------------------------------------------------------------------------
+
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from flexpkm.beams import assumed_mode_matrices, count_below  # noqa: E402
+from tests.reference.beams_fe import fe_frequencies  # noqa: E402
+
+_pos = st.floats(0.3, 3.0)
+_segment = st.builds(Segment, _pos, _pos, _pos)
+_spring = st.sampled_from([0.0, 5.0, 200.0, math.inf])
+_inertia = st.sampled_from([0.0, 0.05, 0.7])
+_end = st.builds(EndCondition, _spring, _spring, _inertia, _inertia)
+
+
+def _end_spec(e: EndCondition) -> tuple[float, float, float, float]:
+    return (e.translational_stiffness, e.rotational_stiffness, e.mass, e.rotary_inertia)
+
+
+@given(st.lists(_segment, min_size=1, max_size=4), _end, _end)
+def test_orthonormal_and_counted(
+    segs: list[Segment], left: EndCondition, right: EndCondition
+) -> None:
+    beam = Beam(tuple(segs), left, right)
+    modes = solve_modes(beam, 4)
+    # orthonormality with end masses and inertias, K = diag(omega^2) with end springs
+    mats = assumed_mode_matrices(modes, include_rigid=True)
+    n = modes.rigid_modes + 4
+    np.testing.assert_allclose(mats.mass, np.eye(n), atol=1e-9)
+    w2 = np.concatenate((np.zeros(modes.rigid_modes), modes.omega**2))
+    np.testing.assert_allclose(mats.stiffness, np.diag(w2), atol=1e-8 * w2.max())
+    # every root sits where the Wittrick-Williams count steps
+    for k, w in enumerate(modes.omega, start=modes.rigid_modes + 1):
+        assert count_below(beam, w * (1 - 1e-7)) == k - 1
+        assert count_below(beam, w * (1 + 1e-7)) == k
+    assert np.all(np.diff(modes.omega) > 0)
+
+
+@given(st.lists(_segment, min_size=1, max_size=3), _end, _end)
+def test_boundary_and_interface_conditions(
+    segs: list[Segment], left: EndCondition, right: EndCondition
+) -> None:
+    beam = Beam(tuple(segs), left, right)
+    modes = solve_modes(beam, 3)
+    L = beam.length
+    D = modes.derivatives(np.array([0.0, L]))  # (4, 2, n)
+    w2 = modes.omega**2
+    scale = np.max(np.abs(modes.evaluate(np.linspace(0, L, 101))), axis=0)
+    for j, (end, seg, sgn) in enumerate(((left, segs[0], 1.0), (right, segs[-1], -1.0))):
+        w, dw, ddw, dddw = D[0, j], D[1, j], D[2, j], D[3, j]
+        lam = np.sqrt(modes.omega) * (seg.mass_per_length / seg.EI) ** 0.25
+        if end.w_locked:
+            assert np.all(np.abs(w) <= 1e-9 * scale)
+        else:
+            # shear balance: +-EI w''' + (k_t - omega^2 M) w = 0
+            res = sgn * seg.EI * dddw + (end.translational_stiffness - w2 * end.mass) * w
+            assert np.all(np.abs(res) <= 1e-8 * seg.EI * lam**3 * scale)
+        if end.theta_locked:
+            assert np.all(np.abs(dw) <= 1e-9 * lam * scale)
+        else:
+            res = -sgn * seg.EI * ddw + (end.rotational_stiffness - w2 * end.rotary_inertia) * dw
+            assert np.all(np.abs(res) <= 1e-8 * seg.EI * lam**2 * scale)
+    # continuity of w, w', EI w'', EI w''' across interior boundaries
+    xn = beam.x_nodes
+    for i in range(1, beam.n_segments):
+        a = modes.derivatives(np.array([xn[i] - 1e-13 * L]))[:, 0, :]
+        b = modes.derivatives(np.array([xn[i]]))[:, 0, :]
+        ei_l, ei_r = segs[i - 1].EI, segs[i].EI
+        for d in range(4):
+            fl = ei_l if d >= 2 else 1.0
+            fr = ei_r if d >= 2 else 1.0
+            ref = np.max(np.abs(fr * b[d])) + 1e-300
+            np.testing.assert_allclose(fl * a[d], fr * b[d], atol=1e-7 * ref)
+
+
+@pytest.mark.parametrize(
+    ("segs", "left", "right", "n_rigid"),
+    [
+        # stepped cantilever with tip mass and inertia (smart-link-like)
+        (
+            [(0.2, 1.0, 1.0), (0.1, 3.0, 1.8), (0.3, 0.7, 0.9)],
+            (math.inf, math.inf, 0.0, 0.0),
+            (0.0, 0.0, 0.4, 0.02),
+            0,
+        ),
+        # springs at both ends
+        ([(0.5, 2.0, 1.0), (0.5, 1.0, 2.0)], (40.0, 3.0, 0.1, 0.0), (math.inf, 0.0, 0.0, 0.1), 0),
+        # free-free stepped beam (two rigid modes)
+        ([(0.4, 1.0, 1.0), (0.2, 5.0, 2.0), (0.4, 1.0, 1.0)], (0, 0, 0, 0), (0, 0, 0.3, 0), 2),
+    ],
+)
+def test_stepped_beams_against_fe(
+    segs: list[tuple[float, float, float]],
+    left: tuple[float, float, float, float],
+    right: tuple[float, float, float, float],
+    n_rigid: int,
+) -> None:
+    beam = Beam(tuple(Segment(*s) for s in segs), EndCondition(*left), EndCondition(*right))
+    modes = solve_modes(beam, 4)
+    assert modes.rigid_modes == n_rigid
+    err = {
+        ne: fe_frequencies(segs, left, right, 4, n_rigid=n_rigid, elements_per_segment=ne)
+        / modes.omega
+        - 1.0
+        for ne in (15, 30, 60)
+    }
+    # the FE model converges to the exact frequencies from above, like h^4
+    assert np.all(np.abs(err[60]) < 1e-6)
+    assert np.all(err[15] > 0)
+    big = err[15] > 1e-6
+    assert np.any(big)
+    rate = err[15][big] / err[30][big]
+    assert np.all((rate > 12) & (rate < 20)), rate
+
+
+def test_rigid_shapes_normalised() -> None:
+    beam = Beam((Segment(1.0, 1.0, 2.0),), E.free(), E.with_mass(0.5, 0.1))
+    modes = solve_modes(beam, 2)
+    assert modes.rigid_modes == 2
+    x = np.array([0.0, 1.0])
+    R = modes.rigid_shapes(x)
+    # translation: constant; 1/sqrt(total mass)
+    np.testing.assert_allclose(R[:, 0], 1 / math.sqrt(2.5))
+    assert modes.rigid_shapes(x, 1)[0, 1] > 0
+
+
+def test_sign_convention_and_shapes_api() -> None:
+    beam = uniform(E.fixed(), E.free())
+    modes = solve_modes(beam, 4)
+    tip = modes.evaluate([beam.length])
+    assert np.all(tip > 0)
+    D = modes.derivatives(np.linspace(0, beam.length, 7))
+    assert D.shape == (4, 7, 4)
+    assert not D.flags.writeable
+    np.testing.assert_array_equal(modes.evaluate(np.linspace(0, beam.length, 7), 2), D[2])
+    d = modes.to_dict()
+    assert d["rigid_modes"] == 0
+    assert len(d["omega_rad_s"]) == 4
+    # count_below on the result
+    assert modes.count_below(modes.omega[2] * 1.000001) == 3
+    assert modes.count_below(0.0) == 0
+
+
+def test_no_overflow_many_modes_long_stepped_beam() -> None:
+    # 40 modes of a 3-segment beam: beta L per segment well above 100
+    beam = Beam(
+        (Segment(1.0, 1.0, 1.0), Segment(2.0, 1.5, 1.0), Segment(1.0, 1.0, 1.0)),
+        E.fixed(),
+        E.pinned(),
+    )
+    modes = solve_modes(beam, 40)
+    assert np.all(np.isfinite(modes.omega))
+    phi = modes.evaluate(np.linspace(0, beam.length, 301))
+    assert np.all(np.isfinite(phi))
+    mats = assumed_mode_matrices(modes)
+    np.testing.assert_allclose(mats.mass, np.eye(40), atol=1e-8)
+
+
+# ---------------------------------------------------------------------------------------
+# Bad input
+# ---------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"length": -1.0, "EI": 1.0, "mass_per_length": 1.0},
+        {"length": float("nan"), "EI": 1.0, "mass_per_length": 1.0},
+        {"length": 1.0, "EI": 0.0, "mass_per_length": 1.0},
+        {"length": 1.0, "EI": 1.0, "mass_per_length": -2.0},
+        {"length": 1.0, "EI": 1.0, "mass_per_length": math.inf},
+        {"length": "1", "EI": 1.0, "mass_per_length": 1.0},
+    ],
+)
+def test_bad_segment(kwargs: dict[str, object]) -> None:
+    from flexpkm.errors import InputError
+
+    with pytest.raises(InputError, match=next(k for k, v in kwargs.items() if v != 1.0)):
+        Segment(**kwargs)  # type: ignore[arg-type]
+
+
+def test_bad_end_and_beam() -> None:
+    from flexpkm.errors import InputError
+
+    with pytest.raises(InputError, match="mass"):
+        EndCondition(mass=-1.0)
+    with pytest.raises(InputError, match="mass"):
+        EndCondition(mass=math.inf)
+    with pytest.raises(InputError, match="rotary_inertia"):
+        EndCondition.with_mass(1.0, float("nan"))
+    with pytest.raises(InputError, match="translational_stiffness"):
+        EndCondition(translational_stiffness=-math.inf)
+    with pytest.raises(InputError, match="segments"):
+        Beam((), E.free(), E.free())
+    with pytest.raises(InputError, match="left"):
+        Beam((Segment(1, 1, 1),), "fixed", E.free())  # type: ignore[arg-type]
+    beam = uniform(E.fixed(), E.free())
+    with pytest.raises(InputError, match="n_modes"):
+        solve_modes(beam, 0)
+    with pytest.raises(TypeError):
+        solve_modes(beam, 2, tol=1)  # type: ignore[call-arg]
+    with pytest.raises(TypeError):
+        solve_modes(beam, 2, options={"bogus": 1})
+    modes = solve_modes(beam, 2)
+    with pytest.raises(InputError, match="x must lie"):
+        modes.evaluate([2.0])
+    with pytest.raises(InputError, match="derivative"):
+        modes.evaluate([0.5], 4)
+
+
+@given(st.floats(allow_nan=True, allow_infinity=True))
+def test_segment_validation_fuzz(v: float) -> None:
+    from flexpkm.errors import InputError
+
+    if math.isfinite(v) and v > 0:
+        assert Segment(v, v, v).length == v
+    else:
+        with pytest.raises(InputError):
+            Segment(v, 1.0, 1.0)

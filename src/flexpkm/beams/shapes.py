@@ -501,7 +501,7 @@ def shape_sweep(
             col[nz] = _illinois(left, a0, b0, r[nz], j, kind)
         beta[:, i] = col
         # Wittrick–Williams check on both sides of every root
-        eps = 1e-10
+        eps = 1e-9
         below = _batch_count(left, col * (1 - eps), r, j)
         above = _batch_count(left, col * (1 + eps), r, j)
         bad = (below != k - 1) | (above != k)

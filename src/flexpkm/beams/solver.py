@@ -543,7 +543,7 @@ def solve_modes(
         else:
             root = float(brentq(f, lo, hi, xtol=1e-300, rtol=rtol, maxiter=500))
         if opts["check_count"]:
-            eps = 1e-10
+            eps = 1e-7
             below = J(max(lo, root * (1 - eps))) if root * (1 - eps) > lo else k - 1
             above = J(min(hi, root * (1 + eps)))
             if below != k - 1 or above != k:

@@ -189,3 +189,95 @@ def test_property_residual(n: int, m: int, seed: int, t: float) -> None:
     assert float(lyapunov_residual(a, b, w, horizon=t)) < 1e-10
     assert not np.shares_memory(w, a)
     assert not w.flags.writeable
+
+
+# ----------------------------------------------------------------- smart link (Fig. 4.8)
+
+
+def test_smartlink_gramians_residual_and_modal_diagonal() -> None:
+    from flexpkm.analysis.controllability import smartlink_gramians, smartlink_modal_system
+    from flexpkm.piezo import smartlink
+
+    link = smartlink("smartlink", n_modes=10)
+    ss = smartlink_modal_system(link).to_state_space()
+    for t in (math.inf, 0.05):
+        w, wo = smartlink_gramians(link, horizon=t)
+        assert w.shape == (3, 20, 20) and wo.shape == (3, 10, 10)
+        for j in range(3):
+            assert float(lyapunov_residual(ss.A, ss.B[:, [j]], w[j], horizon=t)) < 1e-10
+    # infinite horizon, [omega eta, eta'] coordinates: diagonal b^2 / (4 zeta omega)
+    w, _ = smartlink_gramians(link, horizon=math.inf)
+    scale = np.concatenate([link.omega, np.ones(10)])
+    for j in range(3):
+        wb = w[j] * np.outer(scale, scale)
+        b = link.b_modal[:, j]
+        expected = np.concatenate([b**2 / (4 * link.zeta * link.omega)] * 2)
+        assert np.allclose(np.diag(wb), expected, rtol=1e-9)
+
+
+def test_smartlink_superposition_eq_4_23() -> None:
+    from flexpkm.analysis.controllability import controllability_sweep, smartlink_gramians
+    from flexpkm.piezo import smartlink
+
+    link = smartlink("smartlink", n_modes=3)
+    w, wo = smartlink_gramians(link)
+    ss_all = controllability_gramian(*_ab(link), horizon=link.horizon)
+    assert np.allclose(w.sum(axis=0), ss_all, rtol=1e-10, atol=1e-14 * np.abs(ss_all).max())
+    sw = controllability_sweep("smartlink", [1.0])
+    assert sw.state_index_all[0, 0] == pytest.approx(float(controllability_index(w.sum(axis=0))))
+    assert sw.output_index_all[0, 0] == pytest.approx(float(controllability_index(wo.sum(axis=0))))
+
+
+def _ab(link: object) -> tuple[np.ndarray, np.ndarray]:
+    a, b, _, _ = link.state_matrices()  # type: ignore[attr-defined]
+    return a, b
+
+
+def test_fig_4_8_trends() -> None:
+    """Thesis Fig. 4.8 / section 4.3.2: pairs 1 and 2 lose controllability as the tip
+    mass grows, pair 3 gains from 0x to 1x — reproduced with the model file's [E]
+    horizon 0.05 s and output point L/4 (the thesis's values are lost)."""
+    from flexpkm.analysis.controllability import controllability_sweep
+
+    scales = np.linspace(0.0, 10.0, 11)
+    sw = controllability_sweep("smartlink", scales)
+    assert sw.horizon == 0.05 and sw.position == pytest.approx(0.0405)
+    for idx in (sw.state_index[0], sw.output_index[0]):
+        assert np.all(np.diff(idx[:, 0]) < 0)  # pair 1 falls monotonically
+        assert np.all(idx[1:, 1] < idx[0, 1])  # pair 2 below its 0x value
+        assert idx[-1, 1] < idx[1, 1]  # and lower at 10x than at 1x
+        assert idx[1, 2] > idx[0, 2]  # pair 3 gains from 0x to 1x
+        assert idx[-1, 2] < idx[1, 2]  # then falls
+
+
+def test_fig_4_8_infinite_horizon_differs_for_pair_2() -> None:
+    """Evidence for the note: with the infinite-horizon Gramian, eigenvalues of the
+    [eta, eta'] Gramian scale like b^2/(4 zeta omega^3); the falling frequencies win over
+    the falling slopes for pair 2, whose state index then *rises* with tip mass."""
+    from flexpkm.analysis.controllability import controllability_sweep
+
+    sw = controllability_sweep("smartlink", [0.0, 1.0, 4.0, 10.0], horizon=math.inf)
+    st_idx = sw.state_index[0]
+    assert st_idx[-1, 1] > st_idx[0, 1]
+    assert np.all(np.diff(st_idx[:, 0]) < 0)  # pair 1 still falls
+
+
+def test_parameter_map_sweep() -> None:
+    from flexpkm.analysis.controllability import controllability_sweep
+
+    sw = controllability_sweep(
+        "smartlink", [0.0, 1.0], parameter="pzt.3.center", values=[0.1215, 0.13, 0.14]
+    )
+    assert sw.state_index.shape == (3, 2, 3) and sw.output_index_all.shape == (3, 2)
+    assert sw.omega.shape == (3, 2, 3)
+    # moving pair 3 towards the tip changes its controllability and the frequencies
+    assert not np.allclose(sw.omega[0], sw.omega[2])
+    assert not np.allclose(sw.state_index[0, :, 2], sw.state_index[2, :, 2], rtol=0.1, atol=0)
+    d = sw.to_dict()
+    assert d["parameter"] == "pzt.3.center" and len(d["values"]) == 3
+    with pytest.raises(InputError, match="together"):
+        controllability_sweep("smartlink", [1.0], parameter="pzt.3.center")
+    from flexpkm.errors import ModelFileError
+
+    with pytest.raises(ModelFileError, match="pzt.3"):
+        controllability_sweep("smartlink", [1.0], parameter="pzt.3.center", values=[0.16])

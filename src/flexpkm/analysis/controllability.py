@@ -333,7 +333,8 @@ def smartlink_output_matrix(link: SmartLink, position: float | None = None) -> N
     ----------
     link : SmartLink
     position : float, optional
-        Point of interest x [m] from the base (default: the tip, x = L).
+        Point of interest x [m] from the base (default: ``link.output_position``, the
+        model's ``controllability.output_position`` or the tip).
 
     Returns
     -------
@@ -345,7 +346,8 @@ def smartlink_output_matrix(link: SmartLink, position: float | None = None) -> N
     Thesis eq. (4.20).
     """
     length = link.beam_length
-    x = length if position is None else check_real("position", position, lo=0.0, hi=length)
+    x = link.output_position if position is None else position
+    x = length if x != x else check_real("position", x, lo=0.0, hi=length)
     phi = link.mode_shapes(np.array([x]))[0]
     n = phi.size
     c = np.zeros((n, 2 * n))
@@ -356,14 +358,15 @@ def smartlink_output_matrix(link: SmartLink, position: float | None = None) -> N
 def smartlink_gramians(
     link: SmartLink,
     *,
-    horizon: float = math.inf,
+    horizon: float | None = None,
     position: float | None = None,
     options: Mapping[str, Any] | None = None,
 ) -> tuple[NDArray[Any], NDArray[Any]]:
     """State and output Gramians of each PZT pair alone, shapes ``(p, 2n, 2n)``, ``(p, n, n)``.
 
     Superposition (eq. 4.23): the Gramian of all pairs driven together is the sum over the
-    first axis (``B B^T = sum_j b_j b_j^T``).
+    first axis (``B B^T = sum_j b_j b_j^T``).  ``horizon`` [s] and ``position`` [m]
+    default to the model's ``[controllability]`` values carried by ``link``.
 
     References
     ----------
@@ -373,7 +376,8 @@ def smartlink_gramians(
     p = ss.B.shape[1]
     b_each = np.stack([ss.B[:, [j]] for j in range(p)])
     a = np.broadcast_to(ss.A, (p, *ss.A.shape))
-    w = controllability_gramian(a, b_each, horizon=horizon, options=options)
+    t = link.horizon if horizon is None else horizon
+    w = controllability_gramian(a, b_each, horizon=t, options=options)
     c = smartlink_output_matrix(link, position)
     wo = c @ w @ c.T
     return readonly(np.array(w)), readonly(np.array(wo))
@@ -381,7 +385,7 @@ def smartlink_gramians(
 
 def _link_indices(
     links: Sequence[SmartLink],
-    horizon: float,
+    horizon: float | None,
     position: float | None,
     options: Mapping[str, Any] | None,
 ) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any]]:
@@ -390,7 +394,8 @@ def _link_indices(
     sss = [smartlink_modal_system(lk).to_state_space() for lk in links]
     a = np.stack([np.broadcast_to(ss.A, (n_pairs, *ss.A.shape)) for ss in sss])
     b = np.stack([np.stack([ss.B[:, [j]] for j in range(n_pairs)]) for ss in sss])
-    w = controllability_gramian(a, b, horizon=horizon, options=options)
+    t = links[0].horizon if horizon is None else horizon
+    w = controllability_gramian(a, b, horizon=t, options=options)
     cs = np.stack([smartlink_output_matrix(lk, position) for lk in links])
     wo = cs[:, None] @ w @ np.swapaxes(cs, -1, -2)[:, None]
     return (
@@ -478,7 +483,7 @@ def controllability_sweep(
     n_modes: int = 3,
     parameter: str | None = None,
     values: Iterable[Any] | None = None,
-    horizon: float = math.inf,
+    horizon: float | None = None,
     position: float | None = None,
     uniform: bool = False,
     options: Mapping[str, Any] | None = None,
@@ -498,10 +503,12 @@ def controllability_sweep(
         the result is a map ``(n_values, n_scales, n_pairs)``.
     values : iterable, optional
         Values of ``parameter``.
-    horizon : float
-        Gramian horizon [s] (default infinite).
+    horizon : float, optional
+        Gramian horizon [s] (``math.inf``: infinite); default the model's
+        ``controllability.horizon``.
     position : float, optional
-        Output point of eq. (4.20) [m] (default the tip).
+        Output point of eq. (4.20) [m]; default the model's
+        ``controllability.output_position`` (or the tip).
     uniform : bool
         Use the uniform-beam model (PZT mechanical effect neglected).
     options : mapping, optional
@@ -533,7 +540,7 @@ def controllability_sweep(
     st_all = np.zeros((len(vals), scales.size))
     ou_all = np.zeros_like(st_all)
     om = np.zeros((len(vals), scales.size, n_modes))
-    pos_used = math.nan
+    pos_used = t_used = math.nan
     for iv, val in enumerate(vals):
         mdl = base if parameter is None else load_model(base, [f"{parameter}={val!r}"])
         links = [
@@ -542,7 +549,8 @@ def controllability_sweep(
         ]
         st[iv], ou[iv], st_all[iv], ou_all[iv] = _link_indices(links, horizon, position, options)
         om[iv] = np.stack([lk.omega for lk in links])
-        pos_used = links[0].beam_length if position is None else float(position)
+        pos_used = links[0].output_position if position is None else float(position)
+        t_used = links[0].horizon if horizon is None else float(horizon)
     return ControllabilitySweep(
         tip_mass_scale=readonly(np.array(scales)),
         parameter=parameter,
@@ -552,7 +560,7 @@ def controllability_sweep(
         state_index_all=readonly(st_all),
         output_index_all=readonly(ou_all),
         omega=readonly(om),
-        horizon=float(horizon),
+        horizon=t_used,
         position=pos_used,
     )
 
@@ -622,7 +630,7 @@ def smartlink_study(
     pairs: Sequence[int] | None = None,
     n_modes: int = 3,
     uniform: bool = False,
-    horizon: float = math.inf,
+    horizon: float | None = None,
     position: float | None = None,
 ) -> SmartLinkStudy:
     """Smart-link summary per tip mass: frequencies, residues, controllability indices.

@@ -15,6 +15,7 @@ Thesis ch. 4.1 and 4.3, Tables 4.1–4.2, Fig. 4.3; ``shared/parameters.md``.
 from __future__ import annotations
 
 import itertools
+import math
 from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
@@ -134,6 +135,15 @@ class Sensor(ModelBase):
     """Gain of the sensor conditioning/amplifier applied to every sensor voltage [V/V]."""
 
 
+class Controllability(ModelBase):
+    """Settings of the controllability analysis (thesis section 4.2)."""
+
+    horizon: Annotated[float, Field(gt=0)] = math.inf
+    """Gramian horizon t of eqs. (4.18)/(4.21) [s]; ``inf`` for the infinite horizon."""
+    output_position: NonNegative | None = None
+    """Point of interest x of the output vector, eq. (4.20) [m] (default: the tip)."""
+
+
 class SmartLinkDamping(ModelBase):
     """Modal damping."""
 
@@ -153,11 +163,18 @@ class SmartLinkModel(ModelBase):
     tip: Tip = Tip()
     sensor: Sensor = Sensor()
     damping: SmartLinkDamping = SmartLinkDamping()
+    controllability: Controllability = Controllability()
 
     @model_validator(mode="after")
     def _check_layout(self) -> SmartLinkModel:
         length = self.beam.length
         tol = _LAYOUT_TOL * length
+        pos = self.controllability.output_position
+        if pos is not None and pos > length + tol:
+            raise ValueError(
+                f"controllability.output_position = {pos:g} m lies beyond "
+                f"beam.length = {length:g} m"
+            )
         spans = []
         for i, p in enumerate(self.pzt, start=1):
             lo, hi = p.center - p.length / 2, p.center + p.length / 2

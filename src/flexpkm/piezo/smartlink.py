@@ -243,6 +243,10 @@ class SmartLink:
         coordinate] (eq. 4.16).
     beam_length : float
         L [m].
+    horizon : float
+        Gramian horizon of the model's ``[controllability]`` table [s] (inf: infinite).
+    output_position : float
+        Point of interest of eq. (4.20) [m] (the model's, default the tip).
 
     References
     ----------
@@ -265,6 +269,8 @@ class SmartLink:
     b_modal: NDArray[np.float64]
     c_modal: NDArray[np.float64]
     beam_length: float
+    horizon: float = float("inf")
+    output_position: float = float("nan")
 
     @property
     def n_modes(self) -> int:
@@ -466,6 +472,12 @@ def smartlink(
         b_modal=readonly(np.array(b_modal)),
         c_modal=readonly(np.array(c_modal)),
         beam_length=float(bm.length),
+        horizon=float(mdl.controllability.horizon),
+        output_position=float(
+            bm.length
+            if mdl.controllability.output_position is None
+            else mdl.controllability.output_position
+        ),
     )
 
 

@@ -334,25 +334,9 @@ def modal_analysis(
             checked = False
         else:
             sigma = -1e-4 * lam_scale
-            lam, vec = _eigsh(K, M, k, sigma, float(opts["tol"]))
-            checked = False
-            if opts["check"]:
-                for attempt in range(2):
-                    top = lam[-1]
-                    shift = top * (1.0 + 1e-7) + 1e-12 * lam_scale
-                    count = sturm_count(K, M, shift, method=sturm_method)
-                    if count == k:
-                        checked = True
-                        break
-                    if attempt == 0 and count < n - 1:
-                        kk = min(count + 2, n - 2)
-                        lam2, vec2 = _eigsh(K, M, kk, sigma, float(opts["tol"]))
-                        lam, vec = lam2[:k], vec2[:, :k]
-                        continue
-                    raise RootCountError(
-                        f"modal_analysis: {k} eigenvalues found below {top:.6g} rad^2/s^2 but the "
-                        f"Sturm count is {count}; a mode was missed"
-                    )
+            lam, vec, checked = _solve_checked(
+                K, M, k, sigma, float(opts["tol"]), bool(opts["check"]), sturm_method
+            )
     lam = np.asarray(lam, float)
     vec = np.asarray(vec, float)
     # mass-normalise (eigh/eigsh already do; normalise again for robustness)
@@ -387,6 +371,46 @@ def modal_analysis(
     )
 
 
+def _solve_checked(
+    K: Any, M: Any, k: int, sigma: float, tol: float, check: bool, sturm_method: str
+) -> tuple[Array, Array, bool]:
+    """``k`` lowest eigenpairs by shift-invert Lanczos, verified by a Sturm count.
+
+    A few extra pairs are computed so that the check shift can sit in a gap of the
+    spectrum at or above the k-th eigenvalue (repeated eigenvalues of symmetric machines
+    straddle any shift placed just above the k-th one).
+    """
+    n = K.shape[0]
+    extra = max(3, k // 4)
+    for attempt in range(3):
+        ks = min(n - 2, k + extra)
+        lam, vec = _eigsh(K, M, ks, sigma, tol)
+        if not check:
+            return lam[:k], vec[:, :k], False
+        count = -1
+        for j in range(k - 1, ks - 1):
+            lo, hi = lam[j], lam[j + 1]
+            if hi - lo > 1e-6 * max(abs(hi), 1e-300):
+                shift = 0.5 * (lo + hi)
+                count = sturm_count(K, M, shift, method=sturm_method)
+                if count == j + 1:
+                    return lam[:k], vec[:, :k], True
+                break
+        if count < 0 and ks < n - 2:  # no gap found among the extra pairs: ask for more
+            extra *= 3
+            continue
+        if count > ks or attempt < 2:
+            extra = max(extra * 3, (count - k) + 3 if count > 0 else extra * 3)
+            if ks >= n - 2:
+                break
+            continue
+        break
+    raise RootCountError(
+        f"modal_analysis: the Sturm count disagrees with the {k} eigenvalues found by eigsh "
+        f"(count {count}); a mode was missed"
+    )
+
+
 def _eigsh(K: Any, M: Any, k: int, sigma: float, tol: float) -> tuple[Array, Array]:
     n = K.shape[0]
     ncv = min(n - 1, max(2 * k + 1, k + 20))
@@ -399,18 +423,12 @@ def _eigsh(K: Any, M: Any, k: int, sigma: float, tol: float) -> tuple[Array, Arr
 
 
 def _energies(fe: FEModel, phi: Array, lam: Array) -> tuple[Array, Array, Array]:
-    ng, nm = len(fe.groups), phi.shape[1]
-    se = np.zeros((ng, nm))
-    ke = np.zeros((ng, nm))
-    for g, name in enumerate(fe.groups):
-        se[g] = np.einsum("ij,ij->j", phi, np.asarray(fe.group_K[name] @ phi))
-        ke[g] = np.einsum("ij,ij->j", phi, np.asarray(fe.group_M[name] @ phi))
-    dr = np.stack([np.einsum("ij,ij->j", phi, np.asarray(D @ phi)) for D in fe.direction_M])
+    se, ke, dr = fe.energies(phi)
 
     def frac(a: Array) -> Array:
         s = a.sum(axis=0, keepdims=True)
         with np.errstate(divide="ignore", invalid="ignore"):
-            out = np.where(s > 0, a / s, 0.0)
+            out = np.where(s > 0, a / np.where(s > 0, s, 1.0), 0.0)
         return readonly(np.clip(out, 0.0, 1.0))
 
     return frac(se), frac(ke), frac(dr)

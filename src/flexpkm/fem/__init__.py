@@ -24,6 +24,7 @@ from flexpkm.fem.frame import (
     RigidLink,
     Support,
 )
+from flexpkm.fem.from_model import frame_from_model, load_frame
 from flexpkm.fem.sections import (
     Material,
     Section,
@@ -49,7 +50,9 @@ __all__ = [
     "Support",
     "assemble",
     "circular_tube",
+    "frame_from_model",
     "generic_section",
+    "load_frame",
     "rectangle",
     "solid_circle",
 ]

@@ -85,11 +85,8 @@ class FEModel:
     element_group : tuple of str
         Group of each sub-element.
     groups : tuple of str
-        All energy groups (element groups, point-mass groups, ``"joints"``, ``"supports"``).
-    group_K, group_M : dict str -> csr_matrix (n_dof, n_dof)
-        Per-group stiffness and mass in reduced coordinates (they sum to K and M).
-    direction_M : tuple of 3 csr_matrix
-        Translational mass in global x, y, z (for the dominant direction of a mode).
+        All energy groups (element groups, point-mass groups, ``"joints"``, ``"supports"``);
+        see :meth:`energies`.
     frame : Frame
         The description it came from.
     zeta : float or tuple
@@ -104,12 +101,12 @@ class FEModel:
     element_nodes: NDArray[np.int64]
     element_group: tuple[str, ...]
     groups: tuple[str, ...]
-    group_K: Mapping[str, Sparse]
-    group_M: Mapping[str, Sparse]
-    direction_M: tuple[Sparse, Sparse, Sparse]
     frame: Frame
     n_mesh_nodes: int
     zeta: float | tuple[float, ...] = 0.02
+    n_node_dof: int = 0
+    k_entries: tuple[NDArray[Any], ...] = field(default=(), repr=False, compare=False)
+    m_entries: tuple[NDArray[Any], ...] = field(default=(), repr=False, compare=False)
     _cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -126,6 +123,42 @@ class FEModel:
     def has_damping(self) -> bool:
         """True when discrete dashpots (joints/supports) are present."""
         return bool(self.C.nnz)
+
+    def energies(self, q: ArrayLike) -> tuple[Array, Array, Array]:
+        """Strain and kinetic energy shares per group and translational kinetic shares per axis.
+
+        Parameters
+        ----------
+        q : array_like (n_dof, n_modes)
+            Shapes in reduced coordinates (e.g. mass-normalised modes).
+
+        Returns
+        -------
+        strain, kinetic : ndarray (n_groups, n_modes)
+            ``qᵀ K_g q`` and ``qᵀ M_g q`` per group of :attr:`groups` (not normalised).
+        direction : ndarray (3, n_modes)
+            ``q_aᵀ M_aa q_a`` of the translational dofs along global x, y, z.
+        """
+        u = self.expand(q)
+        if u.ndim == 1:
+            u = u[:, None]
+        ng = len(self.groups)
+
+        def per_group(entries: tuple[NDArray[Any], ...]) -> Array:
+            r, c, v, g = entries
+            w = v[:, None] * u[r] * u[c]
+            S = sp.csr_matrix((np.ones(g.size), (g, np.arange(g.size))), shape=(ng, g.size))
+            out: Array = np.asarray(S @ w)
+            return out
+
+        strain, kinetic = per_group(self.k_entries), per_group(self.m_entries)
+        r, c, v, _ = self.m_entries
+        nd = self.n_node_dof
+        direction = np.zeros((3, u.shape[1]))
+        for a in range(3):
+            sel = (r < nd) & (c < nd) & (r % 6 == a) & (c % 6 == a)
+            direction[a] = np.einsum("e,ej,ej->j", v[sel], u[r[sel]], u[c[sel]])
+        return strain, kinetic, direction
 
     def dof_index(self, node: int | str, dof: str) -> int:
         """Full-vector index of ``dof`` (``ux``..``rz``) of user node ``node``."""
@@ -473,26 +506,24 @@ def assemble(frame: Frame, *, options: Mapping[str, Any] | None = None, **kwargs
     Cf = coo(rows_c, cols_c, vals_c)
     K, M, C = reduce(Kf), reduce(Mf), reduce(Cf)
 
-    # ---- per-group and per-direction matrices --------------------------------------------
-    gk_all = np.concatenate(grp_k) if grp_k else np.zeros(0, dtype=np.int64)
-    gm_all = np.concatenate(grp_m) if grp_m else np.zeros(0, dtype=np.int64)
-    rk = np.concatenate(rows_k) if rows_k else np.zeros(0)
-    ck = np.concatenate(cols_k) if cols_k else np.zeros(0)
-    vk = np.concatenate(vals_k) if vals_k else np.zeros(0)
-    rm = np.concatenate(rows_m) if rows_m else np.zeros(0)
-    cm = np.concatenate(cols_m) if cols_m else np.zeros(0)
-    vm = np.concatenate(vals_m) if vals_m else np.zeros(0)
-    group_K: dict[str, sp.csr_matrix] = {}
-    group_M: dict[str, sp.csr_matrix] = {}
-    for gi, name in enumerate(group_names):
-        sk, sm = gk_all == gi, gm_all == gi
-        group_K[name] = reduce(coo([rk[sk]], [ck[sk]], [vk[sk]]))
-        group_M[name] = reduce(coo([rm[sm]], [cm[sm]], [vm[sm]]))
-    direction = []
-    for a in range(3):
-        sel = (rm < n_node_dof) & (rm.astype(np.int64) % 6 == a) & (cm.astype(np.int64) % 6 == a)
-        sel &= cm < n_node_dof
-        direction.append(reduce(coo([rm[sel]], [cm[sel]], [vm[sel]])))
+    # ---- COO entries kept for per-group / per-direction energies ------------------------
+    def cat(parts: list[NDArray[Any]], dtype: type) -> NDArray[Any]:
+        return np.concatenate(parts).astype(dtype) if parts else np.zeros(0, dtype=dtype)
+
+    k_entries = (
+        cat(rows_k, np.int64),
+        cat(cols_k, np.int64),
+        cat(vals_k, float),
+        cat(grp_k, np.int64),
+    )
+    m_entries = (
+        cat(rows_m, np.int64),
+        cat(cols_m, np.int64),
+        cat(vals_m, float),
+        cat(grp_m, np.int64),
+    )
+    for arr in (*k_entries, *m_entries):
+        arr.setflags(write=False)
 
     # ---- sanity: every coordinate has mass or stiffness ---------------------------------
     dk, dm = np.abs(K.diagonal()), np.abs(M.diagonal())
@@ -519,12 +550,12 @@ def assemble(frame: Frame, *, options: Mapping[str, Any] | None = None, **kwargs
         element_nodes=readonly(P.astype(np.int64)),
         element_group=tuple(groups_el),
         groups=tuple(group_names),
-        group_K=group_K,
-        group_M=group_M,
-        direction_M=(direction[0], direction[1], direction[2]),
         frame=frame,
         n_mesh_nodes=int(n_mesh),
         zeta=frame.zeta,
+        n_node_dof=int(n_node_dof),
+        k_entries=k_entries,
+        m_entries=m_entries,
     )
 
 

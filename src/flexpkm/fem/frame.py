@@ -41,9 +41,13 @@ __all__ = [
 
 #: Names of the six dofs of a node, in order.
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
-#: Default number of sub-elements per member: the first four bending modes of a
-#: cantilever, pinned-pinned or tip-loaded member converge to <= 0.1 % (tests/fem).
-DEFAULT_N_SUB = 8
+#: Default number of sub-elements per member.  With it the first three bending modes of an
+#: Euler-Bernoulli member (clamped-free, pinned-pinned, clamped with tip mass and rotary
+#: inertia) are within 0.1 % of the exact solution, and the first two of a Timoshenko
+#: member with L/d >= 14 (tests/fem/test_convergence.py).  Frequencies converge as h^4,
+#: except the shear part of Timoshenko members (constant shear strain per element), which
+#: converges as h^2: stubby members (L/d < 10) need a finer mesh for higher modes.
+DEFAULT_N_SUB = 10
 
 #: Joint kind -> dofs released in the joint frame (local x = ``axis``).
 JOINT_KINDS: dict[str, tuple[str, ...]] = {
@@ -75,7 +79,7 @@ def _dof_list(name: str, value: str | Sequence[str]) -> tuple[str, ...]:
 
 
 def _per_dof(
-    name: str, value: float | Mapping[str, float] | None, dofs: tuple[str, ...]
+    name: str, value: float | Mapping[Any, float] | None, dofs: tuple[str, ...]
 ) -> tuple[float, ...] | None:
     """Stiffness/damping per dof: scalar for all, mapping by dof name, or None."""
     if value is None:
@@ -233,8 +237,8 @@ class Joint:
     kind: str = "revolute"
     axis: NDArray[Any] | None = None
     reference: NDArray[Any] | None = None
-    stiffness: float | Mapping[str, float] | None = None
-    damping: float | Mapping[str, float] | None = None
+    stiffness: float | Mapping[Any, float] | None = None
+    damping: float | Mapping[Any, float] | None = None
     released: tuple[str, ...] | None = None
     name: str = ""
 
@@ -282,8 +286,8 @@ class Support:
 
     node: NodeRef
     dofs: tuple[str, ...] | str = "all"
-    stiffness: float | Mapping[str, float] | None = None
-    damping: float | Mapping[str, float] | None = None
+    stiffness: float | Mapping[Any, float] | None = None
+    damping: float | Mapping[Any, float] | None = None
 
     def __post_init__(self) -> None:
         label = f"support at node {self.node!r}"

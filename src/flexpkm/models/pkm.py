@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from flexpkm.models.base import DampingRatio, Material, ModelBase, NonNegative, Positive
+from flexpkm.models.base import DampingRatio, Material, ModelBase, NonNegative, Positive, Real
 
 
 class TubeSection(ModelBase):
@@ -83,6 +83,158 @@ class Damping(ModelBase):
     """Modal damping ratio(s) [-]: one value for all modes, or one per mode."""
 
 
+class SectionSpec(ModelBase):
+    """Cross-section of a structural member (column, post, rail carriage arm)."""
+
+    shape: Literal["rectangle", "tube", "solid"] = "rectangle"
+    """``rectangle`` (width × depth), ``tube`` (outer/inner diameter) or ``solid`` round."""
+    width: Positive | None = None
+    """Rectangle width along the chain's tangent direction [m]."""
+    depth: Positive | None = None
+    """Rectangle depth along the chain's radial direction [m]."""
+    outer_diameter: Positive | None = None
+    """Tube / solid diameter [m]."""
+    inner_diameter: NonNegative = 0.0
+    """Tube inner diameter [m]."""
+
+    @model_validator(mode="after")
+    def _check(self) -> SectionSpec:
+        if self.shape == "rectangle" and (self.width is None or self.depth is None):
+            raise ValueError("a rectangle section needs width and depth")
+        if self.shape in ("tube", "solid") and self.outer_diameter is None:
+            raise ValueError(f"a {self.shape} section needs outer_diameter")
+        if (
+            self.shape == "tube"
+            and self.outer_diameter is not None
+            and self.inner_diameter >= self.outer_diameter
+        ):
+            raise ValueError("tube inner_diameter must be < outer_diameter")
+        return self
+
+
+class Column(SectionSpec):
+    """The member carrying one chain's revolute joint (column, post or radial stage).
+
+    Its cross-section is given by the :class:`SectionSpec` fields (``shape``, ``width``,
+    ``depth`` or ``outer_diameter``, ``inner_diameter``).
+    """
+
+    material: str = "steel"
+    """Key into ``[materials]``."""
+    height: Positive
+    """Vertical length of the member from its foot to its top [m]."""
+    foot_radius: NonNegative | None = None
+    """Radius of its foot on the base [m] (default ``geometry.base_radius``)."""
+    mass: NonNegative = 0.0
+    """Extra lumped mass at the top (actuator, motor) [kg]."""
+
+
+class Kinematics(ModelBase):
+    """Chain geometry of a 3×PPRS machine (thesis ch. 2.2.1, ch. 3.2.1).
+
+    Chain i: a carriage on a circular rail at angle ``chain_angles_deg[i] + θ_i`` (θ_i the
+    first actuated joint), a linear slide (``vertical`` or ``radial``, value q_i), a
+    revolute joint with its axis tangent to the rail, a link of length L, and a spherical
+    joint at the platform point ``platform_radius (cos γ_i, sin γ_i, 0)``.
+    """
+
+    slide: Literal["vertical", "radial"]
+    """Direction of the second prismatic joint in the carriage frame."""
+    rail: Literal["circular", "swivel"] = "circular"
+    """First joint: carriage on a circular rail about the base centre, or a swivel of the
+    column/post about its own vertical axis (turning the revolute axis by θ_i)."""
+    link_elevation_range_deg: tuple[Real, Real] = (-89.0, 89.0)
+    """Allowed link elevation φ_i above the inward horizontal [deg] (working-mode check)."""
+    chain_angles_deg: list[float]
+    """Nominal rail angle of each chain [deg]."""
+    platform_angles_deg: list[float]
+    """Angle γ_i of each spherical joint on the platform [deg]."""
+    revolute_radius: Positive | None = None
+    """Radial position of the revolute centre at q = 0 [m] (default base_radius)."""
+    revolute_height: Real = 0.0
+    """Height of the revolute centre at q = 0 [m]."""
+    branch: Literal[1, -1] = 1
+    """Working mode: +1 puts the revolute further along the slide than the link's far end."""
+    tool_direction: Literal["up", "down"] = "down"
+    """Tool axis along +z or -z of the platform; the tool tip is ``tool_length`` away."""
+    theta_range_deg: tuple[Real, Real] = (-60.0, 60.0)
+    """Range of the circular-rail joints [deg]."""
+    slide_range: tuple[Real, Real]
+    """Range of the linear-slide joints [m]."""
+    home_pose: list[Real]
+    """Reference tool-tip pose (x, y, z [m], a, b, c [deg]) for the FK iteration."""
+    independent_pose: list[Literal["x", "y", "z", "a", "b", "c"]]
+    """Pose coordinates the machine is used with."""
+    redundant_pose: list[Literal["x", "y", "z", "a", "b", "c"]] = Field(default_factory=list)
+    """Redundant pose coordinates (the roll c about the tool axis for 5-axis use)."""
+    adjustable_radius: bool = False
+    """Joint-value configurations also set the radial position of each revolute so that
+    the platform stays level (prototype II: "the radial position of the posts can be
+    adjusted in order to obtain a specific configuration", thesis ch. 3.2.1)."""
+
+    @model_validator(mode="after")
+    def _check(self) -> Kinematics:
+        if len(self.home_pose) != 6:
+            raise ValueError(f"kinematics.home_pose must have 6 values, got {len(self.home_pose)}")
+        for name, rng in (
+            ("theta_range_deg", self.theta_range_deg),
+            ("slide_range", self.slide_range),
+        ):
+            if not rng[0] < rng[1]:
+                raise ValueError(f"kinematics.{name} must be (lo, hi) with lo < hi, got {rng!r}")
+        return self
+
+
+class Configuration(ModelBase):
+    """A named configuration: actuated joint values, or a tool-tip pose."""
+
+    name: str
+    slide: list[Real] | None = None
+    """Linear-slide values q_i [m]."""
+    theta_deg: list[Real] | None = None
+    """Circular-rail offsets θ_i [deg]."""
+    pose: list[Real] | None = None
+    """Tool-tip pose (x, y, z [m], a, b, c [deg]) instead of joint values."""
+    note: str = ""
+
+    @model_validator(mode="after")
+    def _check(self) -> Configuration:
+        joints = self.slide is not None or self.theta_deg is not None
+        if joints == (self.pose is not None):
+            raise ValueError(f"configuration {self.name!r} needs either slide + theta_deg or pose")
+        if joints and (self.slide is None or self.theta_deg is None):
+            raise ValueError(f"configuration {self.name!r} needs both slide and theta_deg")
+        if self.pose is not None and len(self.pose) != 6:
+            raise ValueError(f"configuration {self.name!r}: pose must have 6 values")
+        return self
+
+
+class Structure(ModelBase):
+    """Members, lumped bodies and joint stiffnesses for the machine FE model."""
+
+    columns: Annotated[list[Column], Field(min_length=1)]
+    """One member per chain (or one for all)."""
+    carriage_mass: NonNegative | None = None
+    """Mass of each rail carriage (circular actuator) [kg] (default masses.circular_actuator)."""
+    housing_mass: NonNegative | None = None
+    """Mass of each slide carriage / revolute housing [kg] (default masses.vertical_actuator)."""
+    rail_stiffness: Annotated[float, Field(gt=0)] = 5.0e7
+    """Translational stiffness of each rail carriage to the base, every direction [N/m]."""
+    rail_rotational_stiffness: Annotated[float, Field(gt=0)] = 1.0e5
+    """Rotational stiffness of each rail carriage to the base [N m/rad]."""
+    servo_stiffness: Annotated[float, Field(gt=0)] | None = None
+    """Stiffness of the actuated linear slide along its axis [N/m]; None = locked."""
+    revolute_stiffness: Annotated[float, Field(gt=0)] | None = None
+    """Stiffness of the revolute and spherical bearings, translations [N/m]; None = rigid."""
+    platform_inertia: tuple[NonNegative, NonNegative, NonNegative] | None = None
+    """Inertia of platform + spindle about its centre in the platform frame [kg m^2]
+    (default: a disc of ``platform_radius`` and ``platform_thickness``)."""
+    link_elements: Annotated[int, Field(ge=1, le=64)] = 8
+    """Beam elements per link."""
+    column_elements: Annotated[int, Field(ge=1, le=64)] = 6
+    """Beam elements per column."""
+
+
 class PKMModel(ModelBase):
     """A parallel kinematic machine of the 3×PPRS family with flexible links."""
 
@@ -96,6 +248,9 @@ class PKMModel(ModelBase):
     geometry: Geometry
     masses: Masses
     damping: Damping = Damping()
+    kinematics: Kinematics | None = None
+    structure: Structure | None = None
+    configurations: list[Configuration] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _check_material(self) -> PKMModel:
@@ -105,7 +260,43 @@ class PKMModel(ModelBase):
                 f"({', '.join(self.materials) or 'none defined'}), "
                 f"got {self.link.material!r}"
             )
+        n = self.n_chains
+        if self.kinematics is not None:
+            for key in ("chain_angles_deg", "platform_angles_deg"):
+                if len(getattr(self.kinematics, key)) != n:
+                    raise ValueError(f"kinematics.{key} must have n_chains = {n} values")
+        if self.structure is not None:
+            if len(self.structure.columns) not in (1, n):
+                raise ValueError(f"structure.columns must have 1 or n_chains = {n} entries")
+            for col in self.structure.columns:
+                if col.material not in self.materials:
+                    raise ValueError(
+                        f"structure.columns material must name a table in [materials], "
+                        f"got {col.material!r}"
+                    )
+        names = [c.name for c in self.configurations]
+        if len(set(names)) != len(names):
+            raise ValueError("configuration names must be unique")
+        for c in self.configurations:
+            for key in ("slide", "theta_deg"):
+                v = getattr(c, key)
+                if v is not None and len(v) != n:
+                    raise ValueError(
+                        f"configuration {c.name!r}: {key} must have n_chains = {n} values"
+                    )
         return self
+
+    def configuration(self, name: str) -> Configuration:
+        """The named configuration (case-insensitive)."""
+        for c in self.configurations:
+            if c.name.lower() == name.lower():
+                return c
+        from flexpkm.errors import ConfigurationError
+
+        raise ConfigurationError(
+            f"unknown configuration {name!r}; model {self.name!r} has "
+            f"{', '.join(c.name for c in self.configurations) or 'none'}"
+        )
 
     @property
     def link_material(self) -> Material:

@@ -1,0 +1,360 @@
+"""Whole-machine frame model of a 3×PPRS PKM in one configuration.
+
+:func:`machine_frame` turns a PKM model file and a configuration into a
+:class:`flexpkm.fem.Frame`: per chain a rail carriage on springs to the base (lumped
+carriage mass), a column/post/pedestal beam, the slide carriage and revolute housing as a
+lumped mass, the revolute joint (one rotation released about the rail tangent), the link
+as a subdivided tube beam, and the spherical joint (three rotations released) onto the
+platform, a rigid body (platform + spindle) with the tool tip as output point ``"tcp"``.
+Actuated slides are locked or carry a servo stiffness; bearings are rigid or carry a
+translational stiffness.
+
+Element groups (for modal energy bookkeeping): ``link1..n``, ``column1..n``,
+``carriage``, ``housing``, ``platform``, ``joints``, ``supports``.
+
+References
+----------
+Thesis ch. 2.2.1 (Fig. 2.3, Table 2.2 masses), ch. 3.2.2 (ANSYS whole-machine models:
+rolling and bolted interfaces), ch. 6.2 (joint compliance).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from flexpkm._validation import check_options, readonly
+from flexpkm.errors import ConfigurationError, InputError
+from flexpkm.fem.frame import Element, Frame, Joint, OutputPoint, PointMass, RigidLink, Support
+from flexpkm.fem.sections import Material, Section, circular_tube, rectangle, solid_circle
+from flexpkm.kinematics.machine import rotation
+from flexpkm.kinematics.pprs import (
+    ResolvedConfiguration,
+    machine_from_model,
+    resolve_configuration,
+)
+from flexpkm.models.pkm import PKMModel, SectionSpec
+
+Array = NDArray[np.float64]
+
+__all__ = ["MachineFrame", "machine_frame"]
+
+_OPTIONS: dict[str, Any] = {
+    "theory": "timoshenko",
+    "tcp_dofs": 3,
+    "link_elements": None,
+    "column_elements": None,
+}
+
+
+@dataclass(frozen=True)
+class MachineFrame:
+    """A PKM frame model with its configuration.
+
+    Attributes
+    ----------
+    frame : Frame
+        The frame (node names ``F<i>`` column foot, ``H<i>`` housing, ``B<i>`` link start at
+        the revolute, ``S<i>`` link end at the spherical joint, ``C`` platform centre,
+        ``tcp`` tool tip).
+    configuration : ResolvedConfiguration
+        Pose and joint values.
+    model : PKMModel
+        The model it came from.
+    link_groups : tuple of str
+        Element groups of the links (``link1``...).
+    in_plane : (3, n_chains) array
+        Unit in-plane transverse direction of each link (in the plane of link and
+        column, normal to the link).
+    out_of_plane : (3, n_chains) array
+        Unit out-of-plane direction of each link (the revolute axis).
+    """
+
+    frame: Frame
+    configuration: ResolvedConfiguration
+    model: PKMModel
+    link_groups: tuple[str, ...]
+    in_plane: Array
+    out_of_plane: Array
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        return {
+            "model": self.model.name,
+            "configuration": self.configuration.to_dict(),
+            "n_nodes": self.frame.n_nodes,
+            "n_elements": len(self.frame.elements),
+            "total_mass_kg": self.frame.total_mass,
+        }
+
+
+def _material(model: PKMModel, key: str) -> Material:
+    m = model.materials[key]
+    return Material(m.youngs_modulus, m.density, m.poisson_ratio, name=key)
+
+
+def _section(spec: SectionSpec) -> Section:
+    if spec.shape == "rectangle":
+        assert spec.width is not None and spec.depth is not None  # schema-validated
+        return rectangle(spec.depth, spec.width)  # local y = radial (depth), z = tangent
+    assert spec.outer_diameter is not None  # schema-validated
+    if spec.shape == "tube":
+        return circular_tube(spec.outer_diameter, spec.inner_diameter)
+    return solid_circle(spec.outer_diameter)
+
+
+def machine_frame(
+    model: PKMModel,
+    config: str | ResolvedConfiguration | None = None,
+    *,
+    joints: ArrayLike | None = None,
+    pose: ArrayLike | None = None,
+    options: dict[str, Any] | None = None,
+) -> MachineFrame:
+    """Frame model of a PKM in a configuration.
+
+    Parameters
+    ----------
+    model : PKMModel
+        A PKM model with ``[kinematics]`` and ``[structure]`` tables.
+    config : str or ResolvedConfiguration, optional
+        Named configuration (thesis Tables 3.1, 3.2) or an already solved one; default
+        the first configuration of the model.
+    joints : array_like, optional
+        ``(theta1 [deg], q1 [m], theta2, q2, ...)`` instead of ``config``.
+    pose : array_like, optional
+        Tool-tip pose ``(x, y, z [m], a, b, c [deg])`` instead of ``config``.
+    options : dict, optional
+        ``theory`` (``"timoshenko"`` or ``"euler-bernoulli"``), ``tcp_dofs`` (3 or 6),
+        ``link_elements`` / ``column_elements`` (override the model's mesh).
+
+    Returns
+    -------
+    MachineFrame
+
+    Raises
+    ------
+    ConfigurationError
+        Unreachable or singular configuration; revolute above its column top.
+
+    References
+    ----------
+    Thesis ch. 2.2.1 (Fig. 2.3, Table 2.2), ch. 3.2.2.
+    """
+    opts = check_options("machine_frame options", options, _OPTIONS)
+    if not isinstance(model, PKMModel):
+        raise InputError(f"model must be a PKMModel, got {type(model).__name__}")
+    st = model.structure
+    if st is None:
+        raise ConfigurationError(f"model {model.name!r} has no [structure] table")
+    if isinstance(config, ResolvedConfiguration):
+        if joints is not None or pose is not None:
+            raise InputError("give a configuration or joints or pose, not several")
+        cfg = config
+    elif config is None and joints is None and pose is None:
+        if not model.configurations:
+            raise ConfigurationError(f"model {model.name!r} defines no configurations")
+        cfg = resolve_configuration(model, model.configurations[0].name)
+    else:
+        cfg = resolve_configuration(model, config, joints=joints, pose=pose)
+    machine = machine_from_model(model, **cfg.machine_overrides)
+    state = cfg.state
+    n = model.n_chains
+    n_link = int(opts["link_elements"] or st.link_elements)
+    n_col = int(opts["column_elements"] or st.column_elements)
+    theory = str(opts["theory"])
+
+    names: list[str] = []
+    coords: list[Array] = []
+
+    def node(name: str, x: Array) -> str:
+        names.append(name)
+        coords.append(np.asarray(x, float))
+        return name
+
+    link_mat = _material(model, model.link.material)
+    link_sec = circular_tube(model.link.outer_diameter, model.link.inner_diameter)
+    carriage_mass = model.masses.circular_actuator if st.carriage_mass is None else st.carriage_mass
+    housing_mass = model.masses.vertical_actuator if st.housing_mass is None else st.housing_mass
+    elements: list[Element] = []
+    masses: list[PointMass] = []
+    joints_: list[Joint] = []
+    supports: list[Support] = []
+    links: list[RigidLink] = []
+    inp = np.empty((3, n))
+    outp = np.empty((3, n))
+    bearing = (
+        None
+        if st.revolute_stiffness is None
+        else {"ux": st.revolute_stiffness, "uy": st.revolute_stiffness, "uz": st.revolute_stiffness}
+    )
+
+    C = state.pose[:3] + rotation(*state.pose[3:]) @ machine.platform_centre
+    node("C", C)
+    node("tcp", state.pose[:3])
+    for i, (ch, q) in enumerate(zip(machine.chains, state.joints, strict=True)):
+        pts, axes, tip = ch.frames(q)
+        Bp = pts[2]  # revolute centre
+        a_rev = axes[2] / np.linalg.norm(axes[2])
+        col = st.columns[i] if len(st.columns) == n else st.columns[0]
+        foot = np.array([Bp[0], Bp[1], 0.0])
+        if Bp[2] > col.height + 1e-9 or Bp[2] < -1e-9:
+            raise ConfigurationError(
+                f"chain {i + 1}: revolute height {Bp[2]:.4g} m lies outside its column "
+                f"(0..{col.height:.4g} m)"
+            )
+        radial = foot / max(float(np.linalg.norm(foot)), 1e-300)
+        F = node(f"F{i + 1}", foot)
+        H = node(f"H{i + 1}", Bp)
+        B = node(f"B{i + 1}", Bp)
+        S = node(f"S{i + 1}", tip)
+        cmat = _material(model, col.material)
+        csec = _section(col)
+        hb = float(Bp[2])
+        lower = max(1, round(n_col * hb / col.height)) if hb > 1e-9 else 0
+        # column: foot -> housing (-> top)
+        if lower:
+            elements.append(
+                Element(
+                    (F, H), csec, cmat, radial, lower, f"column{i + 1}", theory, f"column {i + 1}"
+                )
+            )
+        else:
+            links.append(RigidLink(F, H, f"column {i + 1} foot"))
+        if col.height - hb > 1e-9:
+            top = node(f"T{i + 1}", np.array([foot[0], foot[1], col.height]))
+            elements.append(
+                Element(
+                    (H, top),
+                    csec,
+                    cmat,
+                    radial,
+                    max(1, n_col - lower),
+                    f"column{i + 1}",
+                    theory,
+                    f"column {i + 1} top",
+                )
+            )
+            if col.mass:
+                masses.append(
+                    PointMass(top, col.mass, group="housing", name=f"column {i + 1} mass")
+                )
+        elif col.mass:
+            masses.append(PointMass(H, col.mass, group="housing", name=f"column {i + 1} mass"))
+        supports.append(
+            Support(
+                F,
+                "all",
+                stiffness={
+                    "ux": st.rail_stiffness,
+                    "uy": st.rail_stiffness,
+                    "uz": st.rail_stiffness,
+                    "rx": st.rail_rotational_stiffness,
+                    "ry": st.rail_rotational_stiffness,
+                    "rz": st.rail_rotational_stiffness,
+                },
+            )
+        )
+        if carriage_mass:
+            masses.append(PointMass(F, carriage_mass, group="carriage", name=f"carriage {i + 1}"))
+        hnode = H
+        if st.servo_stiffness is not None:
+            hnode = node(f"Hs{i + 1}", Bp)
+            slide_axis = axes[1] / np.linalg.norm(axes[1])
+            joints_.append(
+                Joint(
+                    H,
+                    hnode,
+                    "prismatic",
+                    slide_axis,
+                    stiffness=st.servo_stiffness,
+                    name=f"slide {i + 1}",
+                )
+            )
+        if housing_mass:
+            masses.append(PointMass(hnode, housing_mass, group="housing", name=f"housing {i + 1}"))
+        e_link = (tip - Bp) / np.linalg.norm(tip - Bp)
+        rel_r = ("ux", "uy", "uz", "rx") if bearing else None
+        joints_.append(
+            Joint(
+                hnode,
+                B,
+                "revolute",
+                a_rev,
+                e_link,
+                stiffness=None if bearing is None else {**bearing, "rx": 0.0},
+                released=rel_r,
+                name=f"revolute {i + 1}",
+            )
+        )
+        elements.append(
+            Element(
+                (B, S), link_sec, link_mat, a_rev, n_link, f"link{i + 1}", theory, f"link {i + 1}"
+            )
+        )
+        rel_s = ("ux", "uy", "uz", "rx", "ry", "rz") if bearing else None
+        joints_.append(
+            Joint(
+                "C",
+                S,
+                "spherical",
+                e_link,
+                a_rev,
+                stiffness=None if bearing is None else {**bearing, "rx": 0.0, "ry": 0.0, "rz": 0.0},
+                released=rel_s,
+                name=f"spherical {i + 1}",
+            )
+        )
+        outp[:, i] = a_rev
+        v = np.cross(a_rev, e_link)
+        inp[:, i] = v / np.linalg.norm(v)
+    # platform + spindle rigid body
+    R = rotation(*state.pose[3:])
+    mp = model.masses.platform_spindle
+    if st.platform_inertia is not None:
+        Jl = np.diag(st.platform_inertia)
+    else:
+        r, t = model.geometry.platform_radius, model.geometry.platform_thickness
+        Jl = np.diag([mp * (3 * r * r + t * t) / 12.0] * 2 + [mp * r * r / 2.0])
+    masses.append(PointMass("C", mp, R @ Jl @ R.T, group="platform", name="platform + spindle"))
+    links.append(RigidLink("C", "tcp", "tool"))
+    frame = Frame(
+        nodes=np.column_stack(coords),
+        elements=tuple(elements),
+        point_masses=tuple(masses),
+        rigid_links=tuple(links),
+        joints=tuple(joints_),
+        supports=tuple(supports),
+        outputs=(OutputPoint("tcp", "tcp", int(opts["tcp_dofs"])),),
+        node_names=tuple(names),
+        zeta=model.damping.zeta
+        if isinstance(model.damping.zeta, float)
+        else tuple(model.damping.zeta),
+        name=f"{model.name} {cfg.name}",
+    )
+    return MachineFrame(
+        frame=frame,
+        configuration=cfg,
+        model=model,
+        link_groups=tuple(f"link{i + 1}" for i in range(n)),
+        in_plane=readonly(inp),
+        out_of_plane=readonly(outp),
+    )
+
+
+def link_mass_ratio_model(model: PKMModel, mass_ratio: float) -> PKMModel:
+    """A copy of ``model`` whose platform + spindle mass gives ``mass_ratio``.
+
+    ``m_platform = r n m_link`` (thesis section 2.1.4, eq. 2.42).
+    """
+    r = float(mass_ratio)
+    if not math.isfinite(r) or r < 0:
+        raise InputError(f"mass_ratio must be >= 0, got {mass_ratio!r}")
+    masses = model.masses.model_copy(
+        update={"platform_spindle": r * model.n_chains * model.link_mass}
+    )
+    return model.model_copy(update={"masses": masses})

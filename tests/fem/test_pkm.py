@@ -1,0 +1,144 @@
+"""Whole-machine frame models of the 3×PPRS PKMs (flexpkm.fem.pkm).
+
+References are invariants: kinematic closure of the mesh, mass bookkeeping, Rayleigh's
+constraint theorem (adding a constraint never lowers a natural frequency; Courant–Fischer,
+e.g. Meirovitch, *Principles and Techniques of Vibrations* (1997) section 5.6), and
+convergence of a stiff servo/bearing spring to the locked joint.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from flexpkm.analysis.modal import modal_analysis
+from flexpkm.errors import ConfigurationError, InputError
+from flexpkm.fem import Joint, assemble
+from flexpkm.fem.pkm import link_mass_ratio_model, machine_frame
+from flexpkm.models import load_model
+
+
+@pytest.mark.parametrize("name", ["mmt", "prototype2", "prototype3"])
+def test_every_configuration_builds_without_mechanisms(name: str) -> None:
+    model = load_model(name)
+    for c in model.configurations:
+        mf = machine_frame(model, c.name)
+        fe = assemble(mf.frame)
+        modes = modal_analysis(fe, 6)
+        assert modes.rigid_modes == 0  # supports + joints leave no mechanism
+        assert modes.sturm_checked or fe.n_dof <= 300
+        fr = mf.frame
+        # kinematic closure: link members have exactly the link length
+        for i in range(1, model.n_chains + 1):
+            B = fr.nodes[:, fr.node_index(f"B{i}")]
+            S = fr.nodes[:, fr.node_index(f"S{i}")]
+            assert math.isclose(float(np.linalg.norm(S - B)), model.link.length, rel_tol=1e-12)
+        tcp = fr.nodes[:, fr.node_index("tcp")]
+        np.testing.assert_allclose(tcp, mf.configuration.state.pose[:3], atol=1e-15)
+
+
+def test_mass_bookkeeping_mmt() -> None:
+    """Frame mass = links + columns (beams) + Table 2.2 lumped masses."""
+    model = load_model("mmt")
+    mf = machine_frame(model, "Home")
+    col = model.structure.columns[0]
+    col_mass = model.materials[col.material].density * col.width * col.depth * col.height
+    m = model.masses
+    expected = (
+        3 * model.link_mass
+        + 3 * col_mass
+        + 3 * (m.circular_actuator + m.vertical_actuator)
+        + m.platform_spindle
+    )
+    assert math.isclose(mf.frame.total_mass, expected, rel_tol=1e-12)
+    # the 0.40 m x 30 x 30 mm aluminium column reproduces Table 2.2's 0.976 kg within 0.5 %
+    assert abs(col_mass - 0.976) / 0.976 < 0.005
+
+
+def _freqs(frame, n=8):  # type: ignore[no-untyped-def]
+    return modal_analysis(assemble(frame), n).omega
+
+
+def test_locking_the_spherical_joints_never_lowers_a_frequency() -> None:
+    mf = machine_frame(load_model("prototype3"), "AA")
+    free = _freqs(mf.frame)
+    locked_joints = tuple(
+        dataclasses.replace(j, kind="fixed", released=()) if j.kind == "spherical" else j
+        for j in mf.frame.joints
+    )
+    locked = _freqs(dataclasses.replace(mf.frame, joints=locked_joints))
+    assert np.all(locked >= free * (1 - 1e-10))
+    assert locked[0] > 1.05 * free[0]  # and the joints matter
+
+
+def test_stiff_servo_converges_to_locked_slide() -> None:
+    base = load_model("prototype3")
+    locked = _freqs(machine_frame(base, "Home").frame)
+    prev = None
+    for k in (1e8, 1e10, 1e12):
+        m = load_model(base, [f"structure.servo_stiffness={k}"])
+        w = _freqs(machine_frame(m, "Home").frame)
+        assert np.all(w <= locked * (1 + 1e-9))  # a spring is softer than a lock
+        err = float(np.max(np.abs(w - locked) / locked))
+        if prev is not None:
+            assert err < prev
+        prev = err
+    assert prev is not None and prev < 1e-4
+
+
+def test_bearing_stiffness_converges_to_rigid_joints() -> None:
+    base = load_model("mmt")
+    rigid = _freqs(machine_frame(base, "Home").frame)
+    stiff = load_model(base, ["structure.revolute_stiffness=1e13"])
+    w = _freqs(machine_frame(stiff, "Home").frame)
+    np.testing.assert_allclose(w, rigid, rtol=1e-4)
+    soft_model = load_model(base, ["structure.revolute_stiffness=1e6"])
+    soft = _freqs(machine_frame(soft_model, "Home").frame)
+    assert np.all(soft <= rigid * (1 + 1e-9))
+
+
+def test_three_fold_symmetry_of_mmt_home() -> None:
+    """At the symmetric Home pose the 120-deg symmetry gives repeated frequency pairs."""
+    w = _freqs(machine_frame(load_model("mmt"), "Home").frame, 12)
+    rel = np.diff(w) / w[1:]
+    assert np.sum(rel < 1e-6) >= 3
+
+
+def test_link_directions_are_orthonormal() -> None:
+    mf = machine_frame(load_model("prototype2"), "CC")
+    for i in range(3):
+        a, b = mf.in_plane[:, i], mf.out_of_plane[:, i]
+        B = mf.frame.nodes[:, mf.frame.node_index(f"B{i + 1}")]
+        S = mf.frame.nodes[:, mf.frame.node_index(f"S{i + 1}")]
+        e = (S - B) / np.linalg.norm(S - B)
+        np.testing.assert_allclose([a @ a, b @ b, a @ b, a @ e, b @ e], [1, 1, 0, 0, 0], atol=1e-12)
+
+
+def test_mass_ratio_model() -> None:
+    model = load_model("mmt")
+    m2 = link_mass_ratio_model(model, 2.0 / 3.0)
+    assert math.isclose(m2.mass_ratio, 2.0 / 3.0, rel_tol=1e-12)
+    with pytest.raises(InputError, match="mass_ratio"):
+        link_mass_ratio_model(model, -1.0)
+
+
+def test_bad_configurations() -> None:
+    model = load_model("mmt")
+    with pytest.raises(ConfigurationError, match="unknown configuration"):
+        machine_frame(model, "ZZ")
+    low = load_model(model, ["structure.columns.1.height=0.3"])
+    with pytest.raises(ConfigurationError, match="outside its column"):
+        machine_frame(low, "Home")
+    with pytest.raises(TypeError, match="unknown option"):
+        machine_frame(model, "Home", options={"mesh": 3})
+    with pytest.raises(ConfigurationError, match="unreachable"):
+        machine_frame(model, pose=[0.4, 0, 0.135, 0, 0, 0])
+
+
+def test_joint_type_is_fem_joint() -> None:
+    mf = machine_frame(load_model("mmt"), "Home")
+    kinds = sorted({j.kind for j in mf.frame.joints if isinstance(j, Joint)})
+    assert kinds == ["revolute", "spherical"]

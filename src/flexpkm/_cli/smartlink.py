@@ -1,0 +1,112 @@
+"""``flexpkm smartlink``: smart-link frequencies, residues and controllability per tip mass."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from flexpkm._cli._common import (
+    JsonOption,
+    PlotOption,
+    SetOption,
+    handle_errors,
+    parse_float_list,
+    print_json,
+)
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``smartlink`` command to ``app``."""
+
+    @app.command("smartlink")
+    @handle_errors
+    def smartlink_cmd(
+        model: Annotated[
+            str, typer.Option("--model", help="Embedded model name or TOML file.")
+        ] = "smartlink",
+        set_: SetOption = None,
+        tip_mass_scale: Annotated[
+            str,
+            typer.Option(
+                "--tip-mass-scale",
+                help="Tip mass / nominal: value, comma list, linspace:a:b:n or logspace:a:b:n.",
+            ),
+        ] = "1",
+        pair: Annotated[
+            list[int] | None,
+            typer.Option("--pair", help="PZT pair to report, 1-based (repeatable; default all)."),
+        ] = None,
+        uniform: Annotated[
+            bool, typer.Option("--uniform", help="Uniform-beam model (PZT mechanics neglected).")
+        ] = False,
+        modes: Annotated[int, typer.Option("--modes", help="Number of modes.")] = 3,
+        plot: PlotOption = None,
+        json_out: JsonOption = False,
+    ) -> None:
+        """Resonances, collocated residues and controllability indices of the smart link.
+
+        Thesis ch. 4 (stepped-beam model, eqs. 4.14-4.23) and Table 5.1.
+        """
+        import numpy as np
+
+        from flexpkm._validation import check_int
+        from flexpkm.analysis.controllability import controllability_sweep, smartlink_study
+        from flexpkm.errors import InputError
+        from flexpkm.models import load_model
+
+        if plot and not plot.lower().endswith((".png", ".pdf", ".svg", ".jpg", ".jpeg")):
+            raise InputError(f"--plot must end in .png, .pdf, .svg or .jpg, got {plot!r}")
+        mdl = load_model(model, set_ or (), kind="smartlink")
+        scales = parse_float_list("--tip-mass-scale", tip_mass_scale)
+        if any(s < 0 for s in scales):
+            raise InputError(f"--tip-mass-scale values must be >= 0, got {tip_mass_scale!r}")
+        n_modes = check_int("--modes", modes, lo=1, hi=40)
+        pairs = list(pair) if pair else None
+        for p in pairs or []:
+            if not 1 <= p <= len(mdl.pzt):
+                raise InputError(f"--pair must be in 1..{len(mdl.pzt)}, got {p}")
+        console = Console(stderr=True)
+        with console.status("solving the smart link"):
+            study = smartlink_study(mdl, scales, pairs=pairs, n_modes=n_modes, uniform=uniform)
+        if plot:
+            from flexpkm.plotting import save_figure
+            from flexpkm.plotting.smartlink import smartlink_figure
+
+            with console.status("controllability sweep for the plot"):
+                other = smartlink_study(
+                    mdl, scales, pairs=pairs, n_modes=n_modes, uniform=not uniform
+                )
+                sweep = controllability_sweep(
+                    mdl, np.linspace(0.0, 10.0, 21), n_modes=n_modes, uniform=uniform
+                )
+            stepped, unif = (other, study) if uniform else (study, other)
+            fig = smartlink_figure(list(stepped.links), list(unif.links), sweep, (pairs or [1])[0])
+            save_figure(fig, plot)
+        if json_out:
+            print_json(study.records())
+            return
+        table = Table(title=f"smart link {mdl.name}" + (" (uniform beam)" if uniform else ""))
+        table.add_column("tip mass x")
+        table.add_column("pair")
+        for r in range(n_modes):
+            table.add_column(f"w{r + 1} [rad/s]")
+        for r in range(n_modes):
+            table.add_column(f"F{r + 1}")
+        table.add_column("state idx")
+        table.add_column("output idx")
+        for k, s in enumerate(study.tip_mass_scale):
+            for i, p in enumerate(study.pairs):
+                table.add_row(
+                    f"{s:g}",
+                    str(p),
+                    *[f"{w:.5g}" for w in study.omega[k]],
+                    *[f"{f:.5g}" for f in study.residues[k, i]],
+                    f"{study.state_index[k, i]:.4g}",
+                    f"{study.output_index[k, i]:.4g}",
+                )
+        Console().print(table)
+        if plot:
+            console.print(f"figure written to {plot}")

@@ -1,0 +1,83 @@
+"""Smart-link figures: FRFs (Fig. 4.4), mode shapes and strains (Figs. 4.5–4.6),
+controllability versus tip mass (Fig. 4.8).  matplotlib is imported lazily.
+
+References
+----------
+Thesis section 4.3, Figs. 4.4–4.8.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from flexpkm.plotting import new_figure
+
+__all__ = ["plot_controllability", "plot_frf", "plot_shapes", "smartlink_figure"]
+
+
+def plot_frf(
+    links: Sequence[Any], pair: int, ax: Any = None, *, omega: Any = None, labels: Any = None
+) -> Any:
+    """Magnitude of the collocated FRF of ``pair`` (1-based) of each SmartLink [dB, Hz]."""
+    if ax is None:
+        _, ax = new_figure()
+    if omega is None:
+        top = max(float(lk.omega[-1]) for lk in links) * 1.3
+        omega = np.linspace(top / 4000, top, 4000)
+    w = np.asarray(omega)
+    for k, lk in enumerate(links):
+        h = lk.frf(w)[pair - 1, pair - 1]
+        label = labels[k] if labels is not None else f"x{lk.tip_mass_scale:g}"
+        ax.plot(w / (2 * np.pi), 20 * np.log10(np.abs(h)), label=label)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(f"|G{pair}{pair}| [dB V/V]")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return ax
+
+
+def plot_shapes(link: Any, ax: Any = None, *, derivative: int = 0, label: str = "") -> Any:
+    """Mode shapes (``derivative=0``) or modal strains phi'' (``2``) versus x/L."""
+    if ax is None:
+        _, ax = new_figure()
+    x = np.linspace(0.0, link.beam_length, 400)
+    y = link.mode_shapes(x) if derivative == 0 else link.modal_strains(x)
+    style = "--" if link.uniform else "-"
+    for r in range(y.shape[1]):
+        ax.plot(x / link.beam_length, y[:, r], style, label=f"{label}mode {r + 1}")
+    for lo, hi in link.actuator_spans:
+        ax.axvspan(lo / link.beam_length, hi / link.beam_length, color="0.9", zorder=0)
+    ax.set_xlabel("x / L [-]")
+    ax.set_ylabel("phi [1/sqrt(kg)]" if derivative == 0 else "phi'' [1/(m^2 sqrt(kg))]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_controllability(sweep: Any, ax: Any = None, *, kind: str = "state") -> Any:
+    """Controllability index of each pair versus tip mass (Fig. 4.8)."""
+    return sweep.plot(ax, kind=kind)
+
+
+def smartlink_figure(
+    links: Sequence[Any], uniform_links: Sequence[Any], sweep: Any, pair: int
+) -> Any:
+    """2 x 2 overview: FRF stepped vs uniform, shapes, strains, controllability."""
+    fig, axes = new_figure(2, 2, size=(11.0, 8.0))
+    pairs = [*links, *uniform_links]
+    labels = [f"stepped x{lk.tip_mass_scale:g}" for lk in links] + [
+        f"uniform x{lk.tip_mass_scale:g}" for lk in uniform_links
+    ]
+    plot_frf(pairs, pair, axes[0, 0], labels=labels)
+    plot_shapes(links[0], axes[0, 1], label="")
+    if uniform_links:
+        plot_shapes(uniform_links[0], axes[0, 1], label="uniform ")
+    plot_shapes(links[0], axes[1, 0], derivative=2)
+    if uniform_links:
+        plot_shapes(uniform_links[0], axes[1, 0], derivative=2, label="uniform ")
+    if sweep is not None:
+        plot_controllability(sweep, axes[1, 1])
+    return fig

@@ -1,0 +1,88 @@
+"""``flexpkm smartlink`` CLI (issue 4 item 7): JSON keys, plot, bad input -> exit 2."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flexpkm.analysis.controllability import smartlink_study
+from tests.cli_helpers import run_cli
+
+KEYS = {
+    "tip_mass_scale",
+    "omega_rad_s",
+    "freq_hz",
+    "residues",
+    "state_controllability_index",
+    "output_controllability_index",
+}
+
+
+def test_json_per_tip_mass_matches_library() -> None:
+    res = run_cli("smartlink", "--tip-mass-scale", "1,4", "--json")
+    assert res.exit_code == 0, res.stderr
+    data = json.loads(res.stdout)
+    assert [d["tip_mass_scale"] for d in data] == [1.0, 4.0]
+    study = smartlink_study("smartlink", [1.0, 4.0])
+    for k, rec in enumerate(data):
+        assert set(rec) >= KEYS
+        assert len(rec["residues"]) == 3 and len(rec["residues"][0]) == 3
+        assert np.allclose(rec["omega_rad_s"], study.omega[k], rtol=1e-12)
+        assert np.allclose(rec["freq_hz"], study.omega[k] / (2 * np.pi), rtol=1e-12)
+        assert np.allclose(rec["residues"], study.residues[k], rtol=1e-12)
+        assert np.allclose(rec["state_controllability_index"], study.state_index[k], rtol=1e-9)
+
+
+def test_pair_modes_uniform_and_set() -> None:
+    res = run_cli(
+        "smartlink", "--pair", "2", "--modes", "4", "--uniform", "--json",
+        "--set", "beam.length=0.17",
+    )  # fmt: skip
+    assert res.exit_code == 0, res.stderr
+    (rec,) = json.loads(res.stdout)
+    assert rec["pairs"] == [2] and rec["uniform"] is True
+    assert len(rec["omega_rad_s"]) == 4 and len(rec["residues"]) == 1
+    ref = smartlink_study("smartlink", [1.0], pairs=[2], n_modes=4, uniform=True)
+    assert not np.allclose(rec["omega_rad_s"], ref.omega[0])  # beam.length override applied
+
+
+def test_table_output() -> None:
+    res = run_cli("smartlink", "--tip-mass-scale", "0")
+    assert res.exit_code == 0, res.stderr
+    assert "smart link" in res.stdout
+
+
+@pytest.mark.slow
+def test_plot_written(tmp_path: Path) -> None:
+    out = tmp_path / "sl.png"
+    res = run_cli("smartlink", "--plot", str(out), "--json")
+    assert res.exit_code == 0, res.stderr
+    assert out.stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["--set", "pzt.2.center=0.07"], "pzt.1 and pzt.2 overlap"),
+        (["--set", "pzt.3.center=0.16"], "pzt.3"),
+        (["--set", "pzt.1.thickness=0"], "pzt.1.thickness"),
+        (["--set", "pzt.1.d3l=1"], "unknown --set key 'pzt.1.d3l'"),
+        (["--pair", "4"], "--pair"),
+        (["--modes", "0"], "--modes"),
+        (["--tip-mass-scale", "-1"], "--tip-mass-scale"),
+        (["--tip-mass-scale", "abc"], "--tip-mass-scale"),
+        (["--model", "mmt"], "smartlink"),
+        (["--plot", "x.txt"], "--plot"),
+    ],
+)
+def test_bad_input_exit_2(args: list[str], fragment: str, tmp_path: Path) -> None:
+    if args[0] == "--plot":
+        args = ["--plot", str(tmp_path / "x.txt")]
+    res = run_cli("smartlink", *args)
+    assert res.exit_code == 2, (res.stdout, res.stderr)
+    assert fragment in res.stderr
+    assert "Traceback" not in res.stderr + res.stdout
+    assert len(res.stderr.strip().splitlines()) == 1

@@ -164,6 +164,21 @@ def clamped_count(lam: NDArray[Any]) -> NDArray[np.int64]:
     return np.asarray(i - (1 - parity * sgn) // 2, dtype=np.int64)
 
 
+def negative_count(K: NDArray[Any]) -> NDArray[np.int64]:
+    """Number of negative eigenvalues of (stacked) symmetric matrices ``K[..., n, n]``.
+
+    The matrices are first equilibrated by the congruence ``D K D`` with
+    ``D_i = 1 / sqrt(max_j |K_ij|)``, which keeps the inertia (Sylvester's law) but makes
+    graded matrices (a huge end mass or spring next to O(1) entries) well scaled, so the
+    sign of a small eigenvalue is not lost to rounding.
+    """
+    K = np.asarray(K, dtype=float)
+    rowmax = np.max(np.abs(K), axis=-1)
+    d = 1.0 / np.sqrt(np.where(rowmax > 0, rowmax, 1.0))
+    Ks = K * d[..., :, None] * d[..., None, :]
+    return np.asarray(np.sum(np.linalg.eigvalsh(Ks) < 0.0, axis=-1), dtype=np.int64)
+
+
 def basis(kind: str, u: NDArray[Any], lam: float) -> Array:
     """Basis functions and their first three ``u``-derivatives.
 

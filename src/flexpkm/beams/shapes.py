@@ -42,7 +42,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from flexpkm._validation import check_array, check_int, check_nonnegative, check_positive, readonly
-from flexpkm.beams._special import KRYLOV_MAX, basis, clamped_count, segment_dsm_terms
+from flexpkm.beams._special import (
+    KRYLOV_MAX,
+    basis,
+    clamped_count,
+    negative_count,
+    segment_dsm_terms,
+)
 from flexpkm.beams.beam import Beam, EndCondition, Segment
 from flexpkm.beams.solver import BeamModes, solve_modes
 from flexpkm.errors import InputError, RootCountError
@@ -364,7 +370,7 @@ def _batch_count(left: str, lam: Array, r: Array, j: float) -> NDArray[np.int64]
         K[:, n - 1, n - 1] -= j * l4
         keep = list(range(1, n)) if left == "pinned" else list(range(2, n))
         K = K[:, keep][:, :, keep]
-        neg = np.sum(np.linalg.eigvalsh(K) < 0.0, axis=1)
+        neg = negative_count(K)
         out[mask] = neg + clamped_count(lp) * pieces
     return out
 

@@ -29,7 +29,13 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
 from flexpkm._validation import check_array, check_int, check_options, readonly
-from flexpkm.beams._special import basis, basis_kind, clamped_count, segment_dsm_terms
+from flexpkm.beams._special import (
+    basis,
+    basis_kind,
+    clamped_count,
+    negative_count,
+    segment_dsm_terms,
+)
 from flexpkm.beams.beam import Beam, EndCondition
 from flexpkm.errors import ConvergenceError, InputError, RootCountError
 
@@ -140,8 +146,7 @@ def count_below(beam: Beam, omega: float) -> int:
     K, j0 = dynamic_stiffness(beam, omega, subdivide=sub)
     if K.size == 0:
         return j0
-    ev = np.linalg.eigvalsh(K)
-    return j0 + int(np.sum(ev < 0.0))
+    return j0 + int(negative_count(K))
 
 
 # ---------------------------------------------------------------------------------------

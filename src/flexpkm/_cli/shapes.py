@@ -1,0 +1,127 @@
+"""``flexpkm shapes``: natural frequencies of the admissible shape functions of a PKM link."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from flexpkm._cli._common import (
+    JsonOption,
+    PlotOption,
+    SetOption,
+    handle_errors,
+    parse_float_list,
+    print_json,
+)
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``shapes`` command to ``app``."""
+
+    @app.command("shapes")
+    @handle_errors
+    def shapes_cmd(
+        shape: Annotated[
+            list[str] | None,
+            typer.Option(
+                "--shape",
+                help="Shape family (repeatable) or 'all': pinned-free, pinned-pinned, "
+                "pinned-fixed, pinned-mass, fixed-free, fixed-pinned, fixed-fixed, fixed-mass.",
+            ),
+        ] = None,
+        mass_ratio: Annotated[
+            str | None,
+            typer.Option(
+                "--mass-ratio",
+                help="r = (m_platform + m_spindle)/(n m_link): value, comma list, "
+                "logspace:a:b:n or linspace:a:b:n (default: the model's r).",
+            ),
+        ] = None,
+        rotary_inertia_ratio: Annotated[
+            float,
+            typer.Option(
+                "--rotary-inertia-ratio", help="j = J / (m_link L^2) at the platform end."
+            ),
+        ] = 0.0,
+        modes: Annotated[int, typer.Option("--modes", help="Number of flexible modes.")] = 4,
+        model: Annotated[
+            str, typer.Option("--model", help="Embedded PKM model name or TOML file.")
+        ] = "mmt",
+        set_: SetOption = None,
+        plot: PlotOption = None,
+        json_out: JsonOption = False,
+    ) -> None:
+        """Frequency parameters beta L and frequencies [Hz] of the link shape functions.
+
+        Thesis ch. 2.1.4, eq. (2.37)-(2.42), Figs 2.7-2.10.
+        """
+        from rich.console import Console
+        from rich.table import Table
+
+        from flexpkm._validation import check_int, check_nonnegative
+        from flexpkm.beams.shapes import SHAPES, LinkProperties, get_shape, shape_sweep
+        from flexpkm.errors import InputError
+        from flexpkm.models import load_model
+
+        if plot and not plot.lower().endswith((".png", ".pdf", ".svg", ".jpg", ".jpeg")):
+            raise InputError(f"--plot must end in .png, .pdf, .svg or .jpg, got {plot!r}")
+        names: list[str] = []
+        for s in shape or ["all"]:
+            for part in s.split(","):
+                part = part.strip()
+                if part == "all":
+                    names += [n for n in SHAPES if n not in names]
+                elif get_shape(part).name not in names:
+                    names.append(part)
+        n_modes = check_int("--modes", modes, lo=1, hi=50)
+        j = check_nonnegative("--rotary-inertia-ratio", rotary_inertia_ratio)
+        mdl = load_model(model, set_ or (), kind="pkm")
+        link = LinkProperties.from_model(mdl)
+        if mass_ratio is None:
+            ratios = [float(mdl.mass_ratio)]
+        else:
+            ratios = parse_float_list("--mass-ratio", mass_ratio)
+        if any(r < 0 for r in ratios):
+            raise InputError(f"--mass-ratio values must be >= 0, got {mass_ratio!r}")
+        console = Console(stderr=True)
+        with console.status("solving shape functions"):
+            sweeps = [shape_sweep(n, ratios, n_modes, rotary_inertia_ratio=j) for n in names]
+        if plot:
+            from flexpkm.plotting import save_figure
+            from flexpkm.plotting.shapes import shape_frequency_figure
+
+            fig = shape_frequency_figure(
+                sweeps,
+                link,
+                modes=list(range(min(n_modes, 2))),
+                title=f"link of model {mdl.name}: L = {link.length:g} m",
+            )
+            save_figure(fig, plot)
+        records = [rec for sw in sweeps for rec in sw.records(link)]
+        if json_out:
+            print_json(records)
+            return
+        table = Table(
+            title=f"shape functions of the {mdl.name} link (L = {link.length:g} m, "
+            f"m_link = {link.mass * 1e3:.2f} g, j = {j:g})"
+        )
+        table.add_column("shape", justify="left", no_wrap=True)
+        table.add_column("r")
+        table.add_column("rigid")
+        for k in range(n_modes):
+            table.add_column(f"βL_{k + 1}")
+        for k in range(n_modes):
+            table.add_column(f"f_{k + 1} [Hz]")
+        for rec in records:
+            table.add_row(
+                rec["shape"],
+                f"{rec['mass_ratio']:.4g}",
+                str(rec["rigid_modes"]),
+                *(f"{b:.6f}" for b in rec["beta_L"]),
+                *(f"{f:.1f}" for f in rec["freq_hz"]),
+            )
+        out = Console()
+        Console(width=max(out.width, 40 + 22 * n_modes)).print(table)
+        if plot:
+            console.print(f"figure written to {plot}")

@@ -1,0 +1,82 @@
+"""Figures of the shape-function study: link frequency versus mass ratio (thesis Figs 2.7–2.10)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from flexpkm.beams.shapes import LinkProperties, ShapeSweep
+
+_STYLE = {
+    "pinned-free": ("tab:blue", "--"),
+    "pinned-pinned": ("tab:orange", "--"),
+    "pinned-fixed": ("tab:green", "--"),
+    "pinned-mass": ("tab:red", "-"),
+    "fixed-free": ("tab:blue", ":"),
+    "fixed-pinned": ("tab:orange", ":"),
+    "fixed-fixed": ("tab:green", ":"),
+    "fixed-mass": ("tab:red", "-."),
+}
+
+
+def shape_frequency_figure(
+    sweeps: Sequence[ShapeSweep],
+    link: LinkProperties,
+    *,
+    modes: Sequence[int] | None = None,
+    marks: Sequence[float] = (),
+    title: str | None = None,
+) -> Any:
+    """Frequency [Hz] of flexible modes versus mass ratio, one panel per mode.
+
+    Parameters
+    ----------
+    sweeps : sequence of ShapeSweep
+        One per family (same mass ratios not required).
+    link : LinkProperties
+        Converts ``beta L`` to Hz.
+    modes : sequence of int, optional
+        0-based flexible-mode indices to draw (default: first and second, as in the thesis).
+    marks : sequence of float
+        Mass ratios to mark with vertical lines (e.g. the thesis's 1/300, 2/3, 150/3).
+
+    Returns
+    -------
+    matplotlib Figure
+
+    References
+    ----------
+    Thesis Figs 2.7–2.10 (without the FE curve).
+    """
+    from flexpkm.plotting import new_figure
+
+    n_avail = min(s.beta_l.shape[1] for s in sweeps)
+    idx = list(modes) if modes is not None else list(range(min(2, n_avail)))
+    fig, axes = new_figure(1, len(idx), size=(5.0 * len(idx), 4.2), squeeze=False)
+    for ax, k in zip(axes[0], idx, strict=True):
+        for sw in sweeps:
+            color, ls = _STYLE.get(sw.name, (None, "-"))
+            f = sw.freq_hz(link)[:, k]
+            r = np.asarray(sw.mass_ratios)
+            if r.size == 1:
+                ax.plot(r, f, "o", color=color, label=sw.name)
+            else:
+                ax.plot(r, f, ls, color=color, label=sw.name)
+        rs = [np.asarray(s.mass_ratios) for s in sweeps]
+        if all(np.all(x > 0) for x in rs):
+            ax.set_xscale("log")
+        for r0 in marks:
+            ax.axvline(r0, color="0.6", lw=0.8)
+        ax.set_xlabel("mass ratio r = m_platform+spindle / (n m_link)")
+        ax.set_ylabel("frequency [Hz]")
+        ax.set_title(f"flexible mode {k + 1}")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+__all__ = ["shape_frequency_figure"]

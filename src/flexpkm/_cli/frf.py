@@ -1,0 +1,106 @@
+"""``flexpkm frf``: Cartesian receptance matrix at the tool tip (Figs 3.8-3.14 style)."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from flexpkm._cli._common import JsonOption, PlotOption, SetOption, handle_errors, print_json
+from flexpkm._cli.modes import ConfigOption, FrameOption, JointsOption, ModelOption, PoseOption
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``frf`` command to ``app``."""
+
+    @app.command("frf")
+    @handle_errors
+    def frf_cmd(
+        model: ModelOption = "prototype3",
+        config: ConfigOption = None,
+        joints: JointsOption = None,
+        pose: PoseOption = None,
+        frame: FrameOption = None,
+        set_: SetOption = None,
+        fmax_hz: Annotated[
+            float, typer.Option("--fmax-hz", help="Highest frequency [Hz].")
+        ] = 1000.0,
+        n_freq: Annotated[int, typer.Option("--n-freq", help="Number of frequencies.")] = 1000,
+        modes: Annotated[
+            int, typer.Option("--modes", help="Modes in the modal superposition.")
+        ] = 30,
+        method: Annotated[
+            str, typer.Option("--method", help="modal (eq. 3.2) or direct (eq. 3.3).")
+        ] = "modal",
+        point: Annotated[str, typer.Option("--point", help="Output point.")] = "tcp",
+        plot: PlotOption = None,
+        json_out: JsonOption = False,
+    ) -> None:
+        """Receptance H (3x3, m/N) at the tool tip, its peaks and minimum dynamic stiffness.
+
+        Thesis eqs. (3.2)-(3.3), section 3.1, Figs 3.8-3.14.
+        """
+        import numpy as np
+
+        from flexpkm._cli.modes import build_fe
+        from flexpkm._validation import check_choice, check_int, check_positive
+        from flexpkm.analysis.dynamic_stiffness import frf_direct, frf_modal
+        from flexpkm.analysis.modal import modal_analysis
+
+        fmax = check_positive("--fmax-hz", fmax_hz)
+        nf = check_int("--n-freq", n_freq, lo=2, hi=200000)
+        nm = check_int("--modes", modes, lo=1, hi=2000)
+        check_choice("--method", method, ("modal", "direct"))
+        if plot:
+            from pathlib import Path
+
+            from flexpkm.errors import InputError
+
+            if Path(plot).suffix.lower() not in {".png", ".pdf", ".svg", ".jpg", ".jpeg"}:
+                raise InputError(f"--plot must end in .png, .pdf, .svg or .jpg, got {plot!r}")
+        omega = 2.0 * np.pi * np.linspace(fmax / nf, fmax, nf)
+        console = Console(stderr=True)
+        with console.status("assembling and solving"):
+            fe, head = build_fe(model, set_, config, joints, pose, frame)
+            res = modal_analysis(fe, nm)
+            if method == "modal":
+                frf = frf_modal(res, omega, point=point)
+            else:
+                zeta = float(np.mean(res.zeta))
+                # Rayleigh damping giving zeta at the first mode and at fmax
+                w1, w2 = float(res.omega[0]), float(omega[-1])
+                beta = 2 * zeta / (w1 + w2)
+                frf = frf_direct(
+                    fe, omega, point=point, rayleigh=(beta * w1 * w2, beta), modes_hz=res.freq_hz
+                )
+        if plot:
+            from flexpkm.plotting import new_figure, save_figure
+
+            fig, axes = new_figure(1, 2, size=(11.0, 4.2))
+            frf.plot(axes[0])
+            f = frf.freq_hz
+            for i, j in ((0, 1), (0, 2), (1, 2)):
+                a, b = frf.labels[i], frf.labels[j]
+                axes[1].semilogy(f, np.abs(frf.H[i, j]), label=f"H_{a}{b}")
+            axes[1].set_xlabel("frequency [Hz]")
+            axes[1].set_ylabel("cross receptance |H| [m/N]")
+            axes[1].grid(True, which="both", alpha=0.3)
+            axes[1].legend()
+            title = head.get("frame") or f"{head['model']} {head['configuration']['name']}"
+            fig.suptitle(f"{title}: tool-tip FRF")
+            save_figure(fig, plot)
+        if json_out:
+            print_json({**head, **frf.to_dict()})
+            return
+        kmin = frf.min_dynamic_stiffness()
+        peaks = frf.compliance_peaks()
+        table = Table(title=f"tool-tip FRF, {frf.method}, 0-{fmax:g} Hz")
+        for col in ("direction", "min dyn. stiffness [N/m]", "highest peak [Hz]", "|H| [m/N]"):
+            table.add_column(col, justify="right")
+        for d in frf.labels:
+            top = peaks[d][0] if peaks[d] else (float("nan"), float("nan"))
+            table.add_row(d, f"{kmin[d]:.4g}", f"{top[0]:.1f}", f"{top[1]:.3g}")
+        Console().print(table)
+        typer.echo("modes [Hz]: " + ", ".join(f"{v:.1f}" for v in frf.modes_hz[:10]))

@@ -1,0 +1,121 @@
+"""CLI ``flexpkm modes`` and ``flexpkm frf`` (issue 3 item 5): JSON layout, errors, plots.
+
+Each CLI number is checked against the library function that produces it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flexpkm.analysis.dynamic_stiffness import frf_modal
+from flexpkm.analysis.modal import modal_analysis
+from flexpkm.fem import assemble
+from flexpkm.fem.pkm import machine_frame
+from flexpkm.models import load_model
+from tests.cli_helpers import run_cli
+
+
+def test_modes_json_matches_library() -> None:
+    r = run_cli("modes", "--model", "prototype3", "--config", "AA", "--modes", "5", "--json")
+    assert r.exit_code == 0, r.stderr
+    data = json.loads(r.stdout)
+    assert {"freq_hz", "zeta", "rigid_modes", "configuration"} <= set(data)
+    ref = modal_analysis(assemble(machine_frame(load_model("prototype3"), "AA").frame), 5)
+    np.testing.assert_allclose(data["freq_hz"], ref.freq_hz, rtol=1e-9)
+    assert data["rigid_modes"] == 0
+    assert data["configuration"]["name"] == "AA"
+
+
+def test_modes_table_and_pose_and_joints() -> None:
+    r = run_cli("modes", "--model", "mmt", "--pose", "0.002,0.001,0.13", "--modes", "3")
+    assert r.exit_code == 0, r.stderr
+    assert "dominant part" in r.stdout
+    r2 = run_cli(
+        "modes", "--model", "prototype3", "--joints", "0,0,0,0,0,0", "--modes", "3", "--json"
+    )
+    r3 = run_cli("modes", "--model", "prototype3", "--config", "Home", "--modes", "3", "--json")
+    np.testing.assert_allclose(
+        json.loads(r2.stdout)["freq_hz"], json.loads(r3.stdout)["freq_hz"], rtol=1e-9
+    )
+
+
+def test_modes_set_override_changes_result() -> None:
+    a = json.loads(run_cli("modes", "--model", "mmt", "--modes", "2", "--json").stdout)
+    b = json.loads(
+        run_cli(
+            "modes",
+            "--model",
+            "mmt",
+            "--modes",
+            "2",
+            "--json",
+            "--set",
+            "materials.aluminium.youngs_modulus=280e9",
+        ).stdout
+    )
+    assert b["freq_hz"][0] > a["freq_hz"][0]
+
+
+def test_frf_json_layout_and_values(tmp_path: Path) -> None:
+    png = tmp_path / "frf.png"
+    r = run_cli(
+        "frf",
+        "--model",
+        "prototype2",
+        "--config",
+        "BB",
+        "--fmax-hz",
+        "500",
+        "--n-freq",
+        "50",
+        "--plot",
+        str(png),
+        "--json",
+    )
+    assert r.exit_code == 0, r.stderr
+    data = json.loads(r.stdout)
+    assert set(data["H"]) >= {"xx", "xy", "xz", "yy", "yz", "zz", "yx", "zx", "zy"}
+    assert set(data["min_dynamic_stiffness_N_per_m"]) == {"x", "y", "z"}
+    assert len(data["freq_hz"]) == 50 and abs(data["freq_hz"][-1] - 500) < 1e-9
+    fe = assemble(machine_frame(load_model("prototype2"), "BB").frame)
+    ref = frf_modal(modal_analysis(fe, 30), 2 * np.pi * np.asarray(data["freq_hz"]))
+    np.testing.assert_allclose(data["H"]["xy"]["re"], ref.H[0, 1].real, rtol=1e-9, atol=1e-18)
+    assert png.stat().st_size > 1000
+
+
+def test_frf_direct_and_frame() -> None:
+    r = run_cli("frf", "--model", "mmt", "--method", "direct", "--n-freq", "20")
+    assert r.exit_code == 0, r.stderr
+    assert "min dyn. stiffness" in r.stdout
+    r = run_cli("modes", "--frame", "portal_frame", "--modes", "3", "--json")
+    assert r.exit_code == 0, r.stderr
+    assert json.loads(r.stdout)["frame"] == "portal_frame"
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("modes", "--model", "prototype3", "--pose", "0,0,0.2"), "--pose needs 6 values"),
+        (("modes", "--model", "prototype3", "--pose", "0,0,0.9,0,0,0"), "unreachable"),
+        (("modes", "--model", "prototype3", "--config", "ZZ"), "unknown configuration"),
+        (
+            ("modes", "--model", "prototype3", "--config", "AA", "--pose", "0,0,0.3,0,0,0"),
+            "at most one",
+        ),
+        (("modes", "--model", "prototype3", "--joints", "1,2"), "joints must be 6 values"),
+        (("modes", "--model", "mmt", "--set", "link.colour=1"), "unknown --set key"),
+        (("frf", "--model", "mmt", "--fmax-hz", "-3"), "--fmax-hz"),
+        (("frf", "--model", "mmt", "--method", "fast"), "--method"),
+        (("frf", "--model", "mmt", "--plot", "x.bmp"), "--plot"),
+        (("modes", "--model", "smartlink"), "expected a 'pkm' model"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(args: tuple[str, ...], message: str) -> None:
+    r = run_cli(*args)
+    assert r.exit_code == 2
+    assert message in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1

@@ -1,0 +1,256 @@
+"""Report section: the smart link (thesis ch. 4 and Table 5.1).
+
+Stepped versus uniform beam (Fig. 4.4), mode shapes and modal strains (Figs. 4.5–4.6),
+mode shapes versus tip mass (Fig. 4.7), controllability versus tip mass (Fig. 4.8) and
+the plant ranges of Table 5.1.  Every number comes from :mod:`flexpkm.piezo` and
+:mod:`flexpkm.analysis.controllability`.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+
+import numpy as np
+
+from flexpkm.report import ReportContext, Section, table_html
+
+ORDER = 40
+TITLE = "Smart link: stepped-beam PZT model, controllability and plant data (ch. 4, Table 5.1)"
+
+#: Table 5.1 of the thesis [T]: omega [rad/s] and residues F_r, pair 1.
+TABLE_5_1 = {
+    1.0: ([222.63, 1787.1, 5188.0], [2206.0, 13645.0, 996162.0]),
+    4.0: ([129.46, 1533.5, 3803.0], [754.7, 3916.2, 243929.0]),
+}
+
+
+def _img(name: str, alt: str) -> str:
+    return f'<img src="{html.escape(name)}" alt="{html.escape(alt)}">'
+
+
+def build(ctx: ReportContext) -> Section:
+    """Build the section (``ctx.quick``: coarser sweeps)."""
+    from flexpkm.analysis.controllability import controllability_sweep
+    from flexpkm.models import load_model
+    from flexpkm.piezo import collocated_plant_data, smartlink
+    from flexpkm.plotting import new_figure, save_figure
+    from flexpkm.plotting.smartlink import plot_frf, plot_shapes
+
+    mdl = load_model("smartlink")
+    figures: list[str] = []
+    parts: list[str] = []
+
+    # --- model ----------------------------------------------------------------------
+    p1 = mdl.pzt[0]
+    parts.append(
+        "<p>Clamped aluminium beam with three 5H4E PZT pairs (bimorph, parallel operation) "
+        "and a tip mass, modelled as a stepped Euler–Bernoulli beam (2N+1 segments, exact "
+        "dynamic-stiffness solver of <code>flexpkm.beams</code>; thesis 4.1.1). Actuator "
+        "coefficient C<sub>a</sub> = E<sub>p</sub> d<sub>31</sub> b (t<sub>b</sub> + "
+        "t<sub>p</sub>) and sensor coefficient C<sub>s</sub> = C<sub>a</sub>/(2 C<sub>p</sub>) "
+        "(eqs. 4.11, 4.13, derived in <code>flexpkm.piezo.coefficients</code>); modal input "
+        "from the slope difference over each actuator, output over its 10 mm sensing "
+        "electrode. Table 4.1's dimensions are lost: the geometry is the [E] set of "
+        "<code>shared/parameters.md</code> fitted to Table 5.1.</p>"
+    )
+    parts.append(
+        table_html(
+            ["quantity", "value", "source"],
+            [
+                [
+                    "beam L x b x t_b [mm]",
+                    f"{mdl.beam.length * 1e3:g} x {mdl.beam.width * 1e3:g} x "
+                    f"{mdl.beam.thickness * 1e3:g}",
+                    "[E] fitted to Table 5.1",
+                ],
+                [
+                    "E_b, rho_b",
+                    f"{mdl.beam.youngs_modulus / 1e9:g} GPa, {mdl.beam.density:g}",
+                    "[T] Table 4.2",
+                ],
+                ["PZT length x t_p [mm]", f"{p1.length * 1e3:g} x {p1.thickness * 1e3:g}", "[E]"],
+                [
+                    "pair centres [mm]",
+                    ", ".join(f"{p.center * 1e3:g}" for p in mdl.pzt),
+                    "[E] L/4, L/2, 3L/4",
+                ],
+                ["d31 [pm/V]", f"{p1.d31 * 1e12:g}", "maker's value (lost in [T])"],
+                ["tip mass [g]", f"{mdl.tip.mass * 1e3:g}", "[T]"],
+                ["tip inertia J(M)", "5.34e-5 M + 3.20e-4 M^2", "[E] fitted to Table 5.1"],
+                ["sensor gain", f"{mdl.sensor.gain:g}", "[E] matches F1 at 1x"],
+                ["zeta", f"{mdl.damping.zeta}", "[E]"],
+            ],
+        )
+    )
+
+    # --- Table 5.1 --------------------------------------------------------------------
+    pd = collocated_plant_data(mdl, [1.0, 4.0], pair=1)
+    rows = []
+    for k, s in enumerate((1.0, 4.0)):
+        uni = smartlink(mdl, tip_mass_scale=s, uniform=True)
+        om_t, f_t = TABLE_5_1[s]
+        for r in range(3):
+            rows.append(
+                [
+                    f"{s:g}x, mode {r + 1}",
+                    om_t[r],
+                    float(pd.omega[k, r]),
+                    f"{100 * (pd.omega[k, r] / om_t[r] - 1):+.2f} %",
+                    float(uni.omega[r]),
+                    f"{100 * (uni.omega[r] / om_t[r] - 1):+.1f} %",
+                    f_t[r],
+                    float(pd.residues[k, r]),
+                    f"{pd.residues[k, r] / f_t[r]:.2f}",
+                ]
+            )
+    parts.append("<h3>Table 5.1: resonances and residues of pair 1</h3>")
+    parts.append(
+        table_html(
+            [
+                "tip mass, mode",
+                "Table 5.1 w [rad/s]",
+                "stepped w",
+                "error",
+                "uniform w",
+                "error",
+                "Table 5.1 F",
+                "model F",
+                "model/thesis",
+            ],
+            rows,
+            fmt="{:.5g}",
+        )
+    )
+    parts.append(
+        "<p>The stepped model reproduces the six Table 5.1 frequencies within 0.5 %; the "
+        "uniform model (PZT mass and stiffness neglected) misses the first mode by 11–16 % "
+        "(its modes 2–3 land within 0.6 %: the PZT's added mass and stiffness nearly "
+        "cancel there) "
+        "(Fig. 4.4: the stepped model is closer overall). One sensor gain [E] fixes F1 "
+        "at 1x; F1 at 4x then agrees within 2 %, F3 within about 20–26 % and F2 is 2–3x low: "
+        "mode 2 is the mode the thesis calls poorly controllable from pair 1 — its slope "
+        "difference over the pair nearly cancels, so F2 is very sensitive to the lost pair "
+        "position. All residues fall from 1x to 4x as in Table 5.1.</p>"
+    )
+
+    # --- plant ranges -----------------------------------------------------------------
+    scales = np.linspace(1.0, 4.0, 4 if ctx.quick else 31)
+    fam = collocated_plant_data(mdl, scales, pair=1)
+    parts.append("<h3>Plant family of pair 1 for tip masses 1x–4x (eqs. 5.2–5.3)</h3>")
+    parts.append(
+        table_html(
+            ["mode", "w min", "w max", "F min", "F max"],
+            [
+                [
+                    f"{r + 1}",
+                    float(fam.omega[:, r].min()),
+                    float(fam.omega[:, r].max()),
+                    float(fam.residues[:, r].min()),
+                    float(fam.residues[:, r].max()),
+                ]
+                for r in range(3)
+            ],
+            fmt="{:.5g}",
+        )
+    )
+
+    # --- Fig. 4.4: FRFs -----------------------------------------------------------------
+    links = {s: smartlink(mdl, tip_mass_scale=s, n_modes=6) for s in (0.0, 1.0, 4.0, 10.0)}
+    unif = smartlink(mdl, tip_mass_scale=1.0, n_modes=6, uniform=True)
+    fig, axes = new_figure(1, 3, size=(13.0, 3.8))
+    w = np.linspace(2 * np.pi * 1.0, 2 * np.pi * 1000.0, 1500 if ctx.quick else 5000)
+    for j in range(3):
+        plot_frf([links[1.0], unif], j + 1, axes[j], omega=w, labels=["stepped", "uniform"])
+        axes[j].set_title(f"pair {j + 1}")
+    save_figure(fig, ctx.figure_path("smartlink_frf.png"))
+    figures.append("smartlink_frf.png")
+    parts.append("<h3>Collocated FRFs, stepped vs uniform (Fig. 4.4)</h3>")
+    parts.append(_img("smartlink_frf.png", "FRFs"))
+
+    # --- Figs. 4.5-4.6: shapes and strains --------------------------------------------
+    one = smartlink(mdl, n_modes=3)
+    uni3 = smartlink(mdl, n_modes=3, uniform=True)
+    fig, axes = new_figure(1, 2, size=(12.0, 4.2))
+    plot_shapes(one, axes[0])
+    plot_shapes(uni3, axes[0], label="uniform ")
+    plot_shapes(one, axes[1], derivative=2)
+    plot_shapes(uni3, axes[1], derivative=2, label="uniform ")
+    save_figure(fig, ctx.figure_path("smartlink_shapes.png"))
+    figures.append("smartlink_shapes.png")
+    parts.append("<h3>Mode shapes and modal strains (Figs. 4.5–4.6)</h3>")
+    parts.append(_img("smartlink_shapes.png", "mode shapes and strains"))
+    parts.append(
+        "<p>Modal strains are the curvatures phi''. They jump at every PZT end by "
+        "EI<sub>bare</sub>/EI<sub>PZT</sub> (the bending moment EI phi'' is continuous); "
+        "the narrow spikes are the 0.5 mm bare gaps between neighbouring pairs of the [E] "
+        "layout. The uniform model overestimates the strain over the PZT pairs, as the "
+        "thesis notes.</p>"
+    )
+
+    # --- Fig. 4.7: shapes vs tip mass -------------------------------------------------
+    fig, axes = new_figure(1, 3, size=(13.0, 3.8))
+    x = np.linspace(0.0, mdl.beam.length, 300)
+    for s, lk in links.items():
+        phi = lk.mode_shapes(x)
+        for r in range(3):
+            sgn = np.sign(phi[np.argmax(np.abs(phi[:, r])), r])
+            axes[r].plot(x / mdl.beam.length, sgn * phi[:, r], label=f"x{s:g}")
+    for r in range(3):
+        axes[r].set_title(f"mode {r + 1}")
+        axes[r].set_xlabel("x / L [-]")
+        axes[r].legend(fontsize="small")
+        axes[r].grid(True, alpha=0.3)
+    save_figure(fig, ctx.figure_path("smartlink_shapes_tip.png"))
+    figures.append("smartlink_shapes_tip.png")
+    parts.append("<h3>Mode shapes versus tip mass (Fig. 4.7)</h3>")
+    parts.append(_img("smartlink_shapes_tip.png", "mode shapes vs tip mass"))
+
+    # --- Fig. 4.8: controllability --------------------------------------------------------
+    sc = np.array([0.0, 0.5, 1.0, 2.0, 4.0, 7.0, 10.0]) if ctx.quick else np.linspace(0, 10, 41)
+    sweep = controllability_sweep(mdl, sc)
+    sweep_inf = controllability_sweep(mdl, sc, horizon=math.inf, position=mdl.beam.length)
+    fig, axes = new_figure(2, 2, size=(11.0, 7.5))
+    sweep.plot(axes[0, 0], kind="state")
+    sweep.plot(axes[0, 1], kind="output")
+    sweep_inf.plot(axes[1, 0], kind="state")
+    sweep_inf.plot(axes[1, 1], kind="output")
+    axes[0, 0].set_title(f"state, t = {sweep.horizon:g} s")
+    axes[0, 1].set_title(f"output at x = {sweep.position * 1e3:g} mm, t = {sweep.horizon:g} s")
+    axes[1, 0].set_title("state, t = inf")
+    axes[1, 1].set_title("output at the tip, t = inf")
+    save_figure(fig, ctx.figure_path("smartlink_controllability.png"))
+    figures.append("smartlink_controllability.png")
+    st = sweep.state_index[0]
+    rows = [
+        [
+            f"pair {j + 1}",
+            float(st[0, j]),
+            float(st[np.searchsorted(sc, 1.0), j]),
+            float(st[-1, j]),
+            float(sweep_inf.state_index[0, 0, j]),
+            float(sweep_inf.state_index[0, -1, j]),
+        ]
+        for j in range(3)
+    ]
+    parts.append("<h3>Controllability versus tip mass (Fig. 4.8, eqs. 4.18–4.23)</h3>")
+    parts.append(_img("smartlink_controllability.png", "controllability vs tip mass"))
+    parts.append(
+        table_html(
+            ["pair", "state idx 0x", "1x", "10x", "t=inf: 0x", "t=inf: 10x"], rows, fmt="{:.3e}"
+        )
+    )
+    parts.append(
+        "<p>Gramians from scipy (vectorised diagonalisation, Lyapunov/Van Loan fallback), "
+        "states [eta, eta'] as in eq. (4.16), index (sum lambda)(prod lambda)<sup>1/n</sup> "
+        "of eqs. (4.19)/(4.22). The thesis's horizon t and output point are lost; with the "
+        f"model file's [E] t = {sweep.horizon:g} s and x = L/4 the model shows Fig. 4.8's "
+        "trends for both indices: pairs 1 and 2 lose controllability as the tip mass grows "
+        "and pair 3 gains from 0x to 1x (the trends hold for 0.03 s &le; t &le; 0.1 s). With "
+        "the infinite horizon the state Gramian's eigenvalues scale like b<sup>2</sup>/(4 "
+        "zeta omega<sup>3</sup>) and the falling frequencies outweigh the falling slopes for "
+        "pair 2, whose state index then rises with the tip mass; with the tip as output "
+        "point the mass-normalised tip amplitude falls so fast that pair 3's gain "
+        "disappears (bottom row).</p>"
+    )
+    return Section(title=TITLE, body_html="".join(parts), figures=tuple(figures))

@@ -34,11 +34,16 @@ __all__ = [
 
 
 def default_omega(family: PlantFamily, n: int = 800, fmax_hz: float = 1000.0) -> NDArray[Any]:
-    """Log-spaced frequency grid [rad/s] from 0.3 omega_min up to ``max(fmax, 1.3 omega_max)``."""
+    """Frequency grid [rad/s]: ``n`` log-spaced points from 0.3 omega_min to
+    ``max(2 pi fmax, 1.3 omega_max)`` plus every plant's natural frequencies (for families
+    of up to 200 plants), so open-loop peaks are sampled exactly."""
     n = check_int("n", n, lo=10)
     lo = 0.3 * float(family.omega.min())
     hi = max(2 * np.pi * check_positive("fmax_hz", fmax_hz), 1.3 * float(family.omega.max()))
-    return readonly(np.geomspace(lo, hi, n))
+    w = np.geomspace(lo, hi, n)
+    if family.n_plants <= 200:
+        w = np.unique(np.concatenate([w, np.asarray(family.omega).ravel()]))
+    return readonly(w)
 
 
 BAND_RATIO = np.sqrt(2.0)
@@ -70,9 +75,8 @@ def attenuation_db(
     the geometric means of neighbouring natural frequencies (so the moderately shifted
     closed-loop peaks of the resonance-shifting schemes stay in their band, and the
     low-frequency amplification that IRC causes for a disturbance at the actuator is not
-    counted as a mode; see ``dc_change_db`` of :class:`ClosedLoopFRF`). The
-    open-loop peak also includes ``|G(i omega_r)|`` exactly, so a coarse grid does not
-    understate it.
+    counted as a mode). Both peaks are taken on the same grid (:func:`default_omega`
+    contains the natural frequencies), so zero control gives exactly 0 dB.
 
     Returns
     -------
@@ -86,18 +90,14 @@ def attenuation_db(
     lo, hi = _bands(np.asarray(family.omega))
     ol = np.abs(np.asarray(open_loop))
     cl = np.abs(np.asarray(closed_loop))
-    wn, z, f = np.asarray(family.omega), np.asarray(family.zeta), np.asarray(family.residues)
-    # |G_i(i omega_ir)|: plant i evaluated at its own natural frequencies, (n_plants, n_modes)
-    wr = wn[:, None, :]  # evaluation frequency (axis 2), modes summed over axis 1
-    den = wn[:, :, None] ** 2 - wr**2 + 2j * (z[None, :] * wn)[:, :, None] * wr
-    at_modes = np.abs(np.sum(f[:, :, None] / den, axis=1))
     out = np.empty((family.n_plants, family.n_modes))
     for r in range(family.n_modes):
         inband = (w[None, :] >= lo[:, r : r + 1]) & (w[None, :] <= hi[:, r : r + 1])
-        ol_pk = np.maximum(np.max(np.where(inband, ol, 0.0), axis=1), at_modes[:, r])
+        ol_pk = np.max(np.where(inband, ol, 0.0), axis=1)
         cl_pk = np.max(np.where(inband, cl, 0.0), axis=1)
-        with np.errstate(divide="ignore"):
-            out[:, r] = 20 * np.log10(ol_pk / cl_pk)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            # NaN when the grid has no point in the band
+            out[:, r] = np.where(np.any(inband, axis=1), 20 * np.log10(ol_pk / cl_pk), np.nan)
     return readonly(out)
 
 

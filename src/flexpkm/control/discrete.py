@@ -125,8 +125,11 @@ class DiscreteController:
         return readonly(np.asarray(h))
 
     def sos(self) -> NDArray[np.float64]:
-        """Second-order sections ``(n_sections, 6)`` of ``-K_d(z)`` (scipy ``tf2sos``)."""
-        return readonly(np.atleast_2d(sig.tf2sos(self.b, self.a)))
+        """Second-order sections ``(n_sections, 6)`` of ``-K_d(z)`` (scipy ``tf2sos``).
+
+        A fresh writable array (``scipy.signal.sosfilt`` rejects read-only ones).
+        """
+        return np.array(np.atleast_2d(sig.tf2sos(self.b, self.a)), dtype=float)
 
     def state_space(self) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any]]:
         """Discrete ``(A, B, C, D)`` of ``u = -K_d y``."""
@@ -165,7 +168,9 @@ def discretise(
         Sample rate [Hz] (thesis: 4 kHz).
     method : {"zoh", "tustin", "prewarp"}
         Step-invariant, bilinear, or bilinear prewarped at ``prewarp_hz`` (exact response
-        at that frequency).
+        at that frequency).  Note that the ZOH equivalent of the controller carries the
+        hold's half-sample lag (18 deg at fs/10): Tustin or prewarped Tustin is the right
+        choice when the sampled loop is modelled with its own ZOH and delay.
     prewarp_hz : float, optional
         Needed for ``"prewarp"``; must be below ``fs/2``.
 
@@ -179,8 +184,14 @@ def discretise(
     b_s, a_s = -np.asarray(num), np.asarray(den)
     pw = float("nan")
     if method == "zoh":
-        bz, az, _ = sig.cont2discrete((b_s, a_s), 1.0 / fs, method="zoh")
-        bz = np.atleast_1d(np.squeeze(bz))
+        # first order: H(s) = n1 + c/(s + a) -> n1 + c (1 - e)/a z^-1 / (1 - e z^-1), e = exp(-aT)
+        T = 1.0 / fs
+        n1, n0 = float(b_s[0]), float(b_s[1])
+        a0 = float(a_s[1])
+        c = n0 - n1 * a0
+        e = float(np.exp(-a0 * T))
+        gain = (1.0 - e) / a0 if a0 != 0 else T
+        bz, az = np.array([n1, c * gain - n1 * e]), np.array([1.0, -e])
     else:
         fs_eff = fs
         if method == "prewarp":
@@ -193,9 +204,6 @@ def discretise(
             fs_eff = wp / (2 * np.tan(wp / (2 * fs)))
         bz, az = sig.bilinear(b_s, a_s, fs=fs_eff)
     bz, az = np.asarray(bz, float), np.asarray(az, float)
-    # drop leading zero coefficients of the numerator (ZOH of a strictly proper part)
-    bz = np.trim_zeros(bz, "f") if np.any(bz) else np.zeros(1)
-    bz = np.concatenate([np.zeros(len(az) - len(bz)), bz]) if len(bz) < len(az) else bz
     return DiscreteController(
         b=readonly(bz / az[0]),
         a=readonly(az / az[0]),

@@ -1,0 +1,68 @@
+"""The thesis's three-scheme comparison on the Table 5.1 plants (section 5.4.1)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexpkm.control import IRCController, compare_schemes, table51_family
+from flexpkm.errors import InputError, StabilityError
+
+
+@pytest.fixture(scope="module")
+def study():  # type: ignore[no-untyped-def]
+    return compare_schemes(table51_family(), fs_hz=4000.0)
+
+
+def test_json_record_has_issue_keys(study) -> None:  # type: ignore[no-untyped-def]
+    for s in study.schemes:
+        d = s.to_dict()
+        for key in (
+            "scheme",
+            "gains",
+            "stable_gain_range",
+            "stable_for_all_plants",
+            "attenuation_db",
+            "worst_case_T_db",
+            "freq_hz",
+        ):
+            assert key in d
+        assert set(d["attenuation_db"]) == {"mode1", "mode3"}
+        assert len(d["worst_case_T_db"]) == len(d["freq_hz"])
+        assert d["stable_for_all_plants"]
+        assert d["discrete"]["stable_for_all_plants"]
+
+
+def test_standard_irc_mode1_at_least_10db_mode3_less(study) -> None:  # type: ignore[no-untyped-def]
+    # Thesis section 5.4.1 / Fig. 5.7a: >= 10 dB on mode 1 at 1x and 4x; less on mode 3
+    att = study.scheme("standard-irc").frf.attenuation_db
+    assert np.all(att[:, 0] >= 10.0)
+    assert np.all(att[:, 2] < att[:, 0])
+
+
+def test_modified_keeps_attenuation_and_beats_rs_robustness(study) -> None:  # type: ignore[no-untyped-def]
+    std, rs, mod = (
+        study.scheme(n) for n in ("standard-irc", "resonance-shifted-irc", "modified-irc")
+    )
+    a_std, a_mod = std.frf.attenuation_db, mod.frf.attenuation_db
+    # Fig. 5.7c: the modified scheme attenuates modes 1 and 3 about as the others
+    assert np.all(np.abs(a_mod[:, [0, 2]] - a_std[:, [0, 2]]) < 1.5)
+    # Fig. 5.9: lower worst-case |T| than resonance-shifted IRC over most of 0-1000 Hz
+    band = rs.frf.freq_hz <= 1000.0
+    lower = mod.frf.worst_case_T_db()[band] < rs.frf.worst_case_T_db()[band]
+    assert np.mean(lower) > 0.5
+
+
+def test_given_controller_and_unstable_design_warns_or_raises() -> None:
+    fam = table51_family()
+    hot = IRCController("standard-irc", 25000.0, 1e-3, -0.0873)
+    st = compare_schemes(fam, ["standard-irc"], options={"controller": hot})
+    r = st.schemes[0]
+    assert not np.all(r.discrete_stable)
+    assert any("UNSTABLE" in w for w in r.warnings)
+    with pytest.raises(StabilityError, match="UNSTABLE"):
+        compare_schemes(fam, ["standard-irc"], options={"controller": hot}, require_stable=True)
+    with pytest.raises(InputError, match="2 x the highest"):
+        compare_schemes(fam, ["standard-irc"], options={"controller": hot}, fs_hz=1000.0)
+    with pytest.raises(InputError, match="scheme"):
+        compare_schemes(fam, ["lqg"])

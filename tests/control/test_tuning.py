@@ -1,0 +1,96 @@
+"""IRC tuning: closed-form single-mode optimum (vs brute force), feed-through rule, optimiser."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from flexpkm.control import (
+    IRCController,
+    PlantFamily,
+    closed_loop_poles,
+    feedthrough_limit,
+    irc_zero,
+    load_plant_ranges,
+    single_mode_optimum,
+    table51_family,
+    tune_irc,
+    tune_shift_gain,
+)
+from flexpkm.errors import InputError
+
+
+def _min_damping(poles: np.ndarray) -> float:
+    return float(np.min(-poles.real / np.abs(poles)))
+
+
+@pytest.mark.parametrize(("w", "F", "delta"), [(222.63, 2206.0, -0.1), (500.0, 1e4, -0.06)])
+def test_single_mode_optimum_vs_brute_force(w: float, F: float, delta: float) -> None:
+    opt = single_mode_optimum(w, F, delta)
+    # zero of F/(w^2 - z^2) + delta = 0 (eq. 5.4)
+    assert opt.z == pytest.approx(w * np.sqrt(1 + F / (delta * w**2)), rel=1e-10)
+    # Brute force over k with the real closed loop of flexpkm (undamped plant, p = 0)
+    fam = PlantFamily([[w]], [[F]], 0.0)
+    ks = np.geomspace(opt.k / 5, opt.k * 5, 4001)
+    damp = [
+        _min_damping(closed_loop_poles(IRCController("standard-irc", float(k), 0.0, delta), fam))
+        for k in ks
+    ]
+    j = int(np.argmax(damp))
+    # Preumont (2011) sec. 6.3: zeta_max = (w - z)/(2 z) at k |delta| = w sqrt(w/z)
+    assert damp[j] == pytest.approx(opt.zeta_max, rel=1e-3)
+    assert ks[j] == pytest.approx(opt.k, rel=5e-3)
+
+
+def test_irc_zero_multi_mode_and_bad_delta() -> None:
+    fam = table51_family()
+    w, f = fam.omega[0], fam.residues[0]
+    z = irc_zero(w, f, -0.1)
+    assert 0 < z < w[0]
+    assert float(np.sum(f / (w**2 - z**2))) == pytest.approx(0.1, rel=1e-9)
+    with pytest.raises(InputError, match="delta must be <"):
+        irc_zero(w, f, -0.05)  # G(0) = 0.0858 > 0.05: no zero below mode 1
+
+
+@given(st.floats(min_value=0.01, max_value=5.0))
+def test_feedthrough_limit_orders(K: float) -> None:
+    fam = table51_family()
+    std = feedthrough_limit(fam)
+    mod = feedthrough_limit(fam, "modified-irc", K)
+    rs = feedthrough_limit(fam, "resonance-shifted-irc", K)
+    assert std == pytest.approx(-fam.dc_gain().max())
+    assert mod > std  # G/(1+KG) has a smaller static gain
+    assert rs == pytest.approx(K * mod)
+
+
+def test_tuning_improves_on_start_and_is_robust() -> None:
+    fam = table51_family()
+    res = tune_irc(fam, (1, 3))
+    assert res.controller.delta < feedthrough_limit(fam)
+    assert res.min_damping > 0
+    assert np.all(closed_loop_poles(res.controller, fam).real < 0)
+    start = tune_irc(fam, (1, 3), options={"maxiter": 1})
+    assert np.min(res.worst_attenuation_db) >= np.min(start.worst_attenuation_db) - 1e-9
+    with pytest.raises(TypeError, match="unknown option"):
+        tune_irc(fam, options={"mux": 2})
+    with pytest.raises(InputError, match="target_modes"):
+        tune_irc(fam, (4,))
+
+
+def test_sampled_constraint_limits_gain() -> None:
+    fam = table51_family()
+    free = tune_irc(fam, (1, 3))
+    sampled = tune_irc(fam, (1, 3), options={"fs_hz": 4000.0})
+    # the one-sample delay and the AA filter limit the controller bandwidth (section 5.4.2)
+    assert sampled.controller.k < free.controller.k
+
+
+def test_shift_gain_inside_range() -> None:
+    fam = load_plant_ranges(n=2).subset(range(0, 65, 16))
+    base = tune_irc(fam, (1, 3), options={"maxiter": 40}).controller
+    c = tune_shift_gain(base, fam, "modified-irc", fraction=0.5)
+    assert c.scheme == "modified-irc"
+    assert c.shift_gain > 0
+    assert np.all(closed_loop_poles(c, fam).real < 0)

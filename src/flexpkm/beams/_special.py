@@ -147,7 +147,7 @@ def segment_dsm_terms(lam: NDArray[Any]) -> tuple[Array, Array, Array, Array, Ar
     )
 
 
-def clamped_count(lam: NDArray[Any]) -> NDArray[np.int64]:
+def clamped_count(lam: NDArray[Any], d: NDArray[Any] | None = None) -> NDArray[np.int64]:
     """Wittrick–Williams ``J0``: clamped–clamped natural frequencies of a segment below ``lam``.
 
     ``J0 = i - (1 - (-1)**i sgn(1 - cos lam cosh lam)) / 2`` with ``i = floor(lam / pi)``.
@@ -157,7 +157,8 @@ def clamped_count(lam: NDArray[Any]) -> NDArray[np.int64]:
     Williams & Wittrick (1970), eq. for the Bernoulli–Euler member.
     """
     lam = np.asarray(lam, dtype=float)
-    d = segment_dsm_terms(lam)[6]
+    if d is None:
+        d = segment_dsm_terms(lam)[6]
     i = np.floor(lam / math.pi).astype(np.int64)
     sgn = np.sign(d).astype(np.int64)
     parity = 1 - 2 * (i % 2)
@@ -197,6 +198,8 @@ def basis(kind: str, u: NDArray[Any], lam: float) -> Array:
         ``out[d, j]`` is the ``d``-th ``u``-derivative of basis function ``j``.
     """
     u = np.atleast_1d(np.asarray(u, dtype=float))
+    if u.size == 1:
+        return _basis_scalar(kind, float(u.flat[0]), float(lam))
     out = np.empty((4, 4, u.size))
     if kind == "krylov":
         S = krylov(u)
@@ -213,6 +216,27 @@ def basis(kind: str, u: NDArray[Any], lam: float) -> Array:
     out[2] = (-c, -s, e1, e2)
     out[3] = (s, -c, -e1, e2)
     return out
+
+
+def _basis_scalar(kind: str, u: float, lam: float) -> Array:
+    """:func:`basis` at one point with plain floats (no numpy overhead)."""
+    if kind == "krylov":
+        u4 = u**4
+        vals = []
+        for i in range(4):
+            acc = 0.0
+            for k in range(_N_TERMS - 1, -1, -1):
+                acc = acc * u4 + _SCALAR_INV_FACT[4 * k + i]
+            vals.append(acc * u**i)
+        rows = [[vals[(j - d) % 4] for j in range(4)] for d in range(4)]
+    else:
+        c, s = math.cos(u), math.sin(u)
+        e1, e2 = math.exp(-u), math.exp(-(lam - u))
+        rows = [[c, s, e1, e2], [-s, c, -e1, e2], [-c, -s, e1, e2], [s, -c, -e1, e2]]
+    return np.array(rows, dtype=float)[:, :, None]
+
+
+_SCALAR_INV_FACT = [float(v) for v in _INV_FACT]
 
 
 def basis_kind(lam: float) -> str:

@@ -491,35 +491,37 @@ def shape_sweep(
     n_rigid = free.rigid_modes
     up = np.concatenate((np.zeros(n_rigid), np.sqrt(free.omega)))
     low = np.concatenate((np.zeros(locked.rigid_modes), np.sqrt(locked.omega)))
-    beta = np.empty((r.size, n_modes))
-    zero_r = r == 0.0
-    for i in range(n_modes):
-        k = n_rigid + i + 1  # total index, 1-based
-        a_k = low[k - 2] if k >= 2 else 0.0
-        b_k = up[k - 1]
-        kind = "krylov" if b_k <= KRYLOV_MAX else "exp"
-        col = np.full(r.size, b_k)
-        nz = ~zero_r
-        if np.any(nz):
-            # start a hair inside the bracket (a_k may be 0)
-            a0 = np.full(int(nz.sum()), a_k + 1e-12 * b_k if a_k == 0.0 else a_k)
-            b0 = np.full(int(nz.sum()), b_k)
-            col[nz] = _illinois(left, a0, b0, r[nz], j, kind)
-        beta[:, i] = col
+    # all (mass ratio, mode) pairs at once, grouped by the basis their bracket needs
+    k_tot = n_rigid + 1 + np.arange(n_modes)  # total mode index, 1-based
+    a_k = np.array([low[k - 2] if k >= 2 else 0.0 for k in k_tot])
+    b_k = up[k_tot - 1]
+    beta = np.tile(b_k, (r.size, 1))  # r = 0: the free-end roots
+    nz = np.flatnonzero(r != 0.0)
+    if nz.size:
+        rr = np.repeat(r[nz], n_modes)
+        aa = np.tile(np.where(a_k == 0.0, 1e-12 * b_k, a_k), nz.size)
+        bb = np.tile(b_k, nz.size)
+        kk = np.tile(k_tot, nz.size)
+        roots = np.empty(rr.size)
+        kry = bb <= KRYLOV_MAX
+        for kind, mask in (("krylov", kry), ("exp", ~kry)):
+            if np.any(mask):
+                roots[mask] = _illinois(left, aa[mask], bb[mask], rr[mask], j, kind)
         # Wittrick–Williams check on both sides of every root
         eps = 1e-9
-        below = _batch_count(left, col * (1 - eps), r, j)
-        above = _batch_count(left, col * (1 + eps), r, j)
-        bad = (below != k - 1) | (above != k)
-        # r = 0 roots coincide with the free-end roots: checked by solve_modes already
-        bad &= ~zero_r
+        counts = _batch_count(
+            left, np.concatenate((roots * (1 - eps), roots * (1 + eps))), np.tile(rr, 2), j
+        )
+        below, above = counts[: rr.size], counts[rr.size :]
+        bad = (below != kk - 1) | (above != kk)
         if np.any(bad):
             q = int(np.flatnonzero(bad)[0])
             raise RootCountError(
-                f"{name}: root beta L = {col[q]!r} at mass ratio {r[q]!r} was meant to be "
-                f"mode {k} but the Wittrick–Williams count gives {below[q]} below and "
+                f"{name}: root beta L = {roots[q]!r} at mass ratio {rr[q]!r} was meant to be "
+                f"mode {kk[q]} but the Wittrick–Williams count gives {below[q]} below and "
                 f"{above[q]} above"
             )
+        beta[nz] = roots.reshape(nz.size, n_modes)
     return ShapeSweep(name, readonly(r.copy()), j, readonly(beta), n_rigid)
 
 

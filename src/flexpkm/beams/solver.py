@@ -63,6 +63,44 @@ def _scales(beam: Beam) -> tuple[float, float]:
     return beam.length, max(s.EI for s in beam.segments)
 
 
+def _assemble(beam: Beam, omega: float, subdivide: int) -> tuple[Array, int, float]:
+    """DSM on the free DOFs, sum of J0 and the smallest |denominator| (pole proximity)."""
+    Lr, EIr = _scales(beam)
+    pieces = [s for s in beam.segments for _ in range(subdivide)]
+    npc = len(pieces)
+    lengths = np.array([s.length / subdivide for s in pieces])
+    a = np.array([s.EI for s in pieces]) / EIr
+    lam = (
+        math.sqrt(omega) * np.array([(s.mass_per_length / s.EI) ** 0.25 for s in pieces]) * lengths
+    )
+    f1, f2, f3, f4, f5, f6, d = segment_dsm_terms(lam)
+    rho = Lr / lengths
+    c3, c2, c1 = a * rho**3 / d, a * rho**2 / d, a * rho / d
+    n = 2 * (npc + 1)
+    K = np.zeros((n, n))
+    blocks = np.empty((npc, 4, 4))
+    blocks[:, 0] = np.stack((c3 * f1, c2 * f2, c3 * f3, c2 * f4), axis=1)
+    blocks[:, 1] = np.stack((c2 * f2, c1 * f5, -c2 * f4, c1 * f6), axis=1)
+    blocks[:, 2] = np.stack((c3 * f3, -c2 * f4, c3 * f1, -c2 * f2), axis=1)
+    blocks[:, 3] = np.stack((c2 * f4, c1 * f6, -c2 * f2, c1 * f5), axis=1)
+    for i in range(npc):
+        K[2 * i : 2 * i + 4, 2 * i : 2 * i + 4] += blocks[i]
+    w2 = omega * omega
+    locked = set()
+    for node, end in ((0, beam.left), (n - 2, beam.right)):
+        if end.w_locked:
+            locked.add(node)
+        else:
+            K[node, node] += (end.translational_stiffness - w2 * end.mass) * Lr**3 / EIr
+        if end.theta_locked:
+            locked.add(node + 1)
+        else:
+            K[node + 1, node + 1] += (end.rotational_stiffness - w2 * end.rotary_inertia) * Lr / EIr
+    free = [i for i in range(n) if i not in locked]
+    j0 = int(np.sum(clamped_count(lam, d)))
+    return K[np.ix_(free, free)], j0, float(np.min(np.abs(d)))
+
+
 def dynamic_stiffness(beam: Beam, omega: float, *, subdivide: int = 1) -> tuple[Array, int]:
     """Assembled, non-dimensionalised DSM on the unlocked DOFs and ``sum J0``.
 
@@ -77,50 +115,8 @@ def dynamic_stiffness(beam: Beam, omega: float, *, subdivide: int = 1) -> tuple[
     j0 : int
         Number of clamped–clamped piece frequencies below ``omega``.
     """
-    Lr, EIr = _scales(beam)
-    pieces = [s for s in beam.segments for _ in range(subdivide)]
-    lengths = np.array([s.length / subdivide for s in pieces])
-    n = 2 * (len(pieces) + 1)
-    K = np.zeros((n, n))
-    lam = (
-        math.sqrt(omega) * np.array([(s.mass_per_length / s.EI) ** 0.25 for s in pieces]) * lengths
-    )
-    f1, f2, f3, f4, f5, f6, d = segment_dsm_terms(lam)
-    for i, s in enumerate(pieces):
-        a = s.EI / EIr
-        rho = Lr / lengths[i]
-        c3, c2, c1 = a * rho**3, a * rho**2, a * rho
-        k = (
-            np.array(
-                [
-                    [c3 * f1[i], c2 * f2[i], c3 * f3[i], c2 * f4[i]],
-                    [c2 * f2[i], c1 * f5[i], -c2 * f4[i], c1 * f6[i]],
-                    [c3 * f3[i], -c2 * f4[i], c3 * f1[i], -c2 * f2[i]],
-                    [c2 * f4[i], c1 * f6[i], -c2 * f2[i], c1 * f5[i]],
-                ]
-            )
-            / d[i]
-        )
-        K[2 * i : 2 * i + 4, 2 * i : 2 * i + 4] += k
-    w2 = omega * omega
-    locked = set()
-    for node, end in ((0, beam.left), (n - 2, beam.right)):
-        if end.w_locked:
-            locked.add(node)
-        else:
-            K[node, node] += (end.translational_stiffness - w2 * end.mass) * Lr**3 / EIr
-        if end.theta_locked:
-            locked.add(node + 1)
-        else:
-            K[node + 1, node + 1] += (end.rotational_stiffness - w2 * end.rotary_inertia) * Lr / EIr
-    free = [i for i in range(n) if i not in locked]
-    j0 = int(np.sum(clamped_count(lam)))
-    return K[np.ix_(free, free)], j0
-
-
-def _pole_distance(beam: Beam, omega: float, subdivide: int) -> float:
-    lam = _betas(beam, omega) * np.array([s.length for s in beam.segments]) / subdivide
-    return float(np.min(np.abs(segment_dsm_terms(lam)[6])))
+    K, j0, _ = _assemble(beam, omega, subdivide)
+    return K, j0
 
 
 def count_below(beam: Beam, omega: float) -> int:
@@ -138,12 +134,10 @@ def count_below(beam: Beam, omega: float) -> int:
     """
     if omega <= 0.0:
         return 0
-    sub = 1
-    for cand in (1, 2, 3):
-        sub = cand
-        if _pole_distance(beam, omega, cand) > 1e-4:
+    for sub in (1, 2, 3):
+        K, j0, dmin = _assemble(beam, omega, sub)
+        if dmin > 1e-4:
             break
-    K, j0 = dynamic_stiffness(beam, omega, subdivide=sub)
     if K.size == 0:
         return j0
     return j0 + int(negative_count(K))

@@ -89,3 +89,74 @@ def in_plane(frame: Frame, n: int, *, options: dict | None = None) -> np.ndarray
     w = in_plane_omegas(fe, modes)
     assert w.size >= n, f"only {w.size} in-plane modes among {modes.n_modes}"
     return w[:n]
+
+
+def random_frame(
+    seed: int,
+    *,
+    n_nodes: int = 6,
+    joints: bool = True,
+    springs: bool = True,
+    supported: bool = True,
+    e_scale: float = 1.0,
+) -> Frame:
+    """A random tree-shaped 3D frame with masses, optional jointed/sprung members.
+
+    Node ``i > 0`` hangs from a random earlier node; member sections, masses and joint
+    kinds are drawn from ``np.random.default_rng(seed)``.  The tip node is output "tcp".
+    """
+    from flexpkm.fem import Joint, Material, circular_tube
+
+    rng = np.random.default_rng(seed)
+    pts = [np.zeros(3)]
+    parents = [-1]
+    for i in range(1, n_nodes):
+        p = int(rng.integers(0, i))
+        step = rng.normal(size=3)
+        step *= rng.uniform(0.15, 0.4) / np.linalg.norm(step)
+        pts.append(pts[p] + step)
+        parents.append(p)
+    mat = Material(200e9 * e_scale, 7850.0, 0.3)
+    nodes = list(pts)
+    elements = []
+    jts = []
+    for i in range(1, n_nodes):
+        p = parents[i]
+        start = p
+        if joints and rng.uniform() < 0.4:
+            nodes.append(pts[p].copy())
+            start = len(nodes) - 1
+            kind = str(rng.choice(["revolute", "spherical", "universal", "bushing"]))
+            k = float(rng.uniform(1e3, 1e5)) * e_scale if springs else None
+            if kind == "bushing" and k is None:
+                kind = "fixed"
+            jts.append(Joint(p, start, kind, axis=rng.normal(size=3), stiffness=k))
+        do = float(rng.uniform(0.01, 0.03))
+        elements.append(
+            Element(
+                (start, i),
+                circular_tube(do, do * float(rng.uniform(0.0, 0.8))),
+                mat,
+                n_sub=int(rng.integers(2, 5)),
+                group=f"g{i % 3}",
+            )
+        )
+    masses = tuple(
+        PointMass(
+            i,
+            float(rng.uniform(0.1, 2.0)),
+            inertia=rng.uniform(1e-4, 1e-3, 3),
+            offset=rng.normal(scale=0.02, size=3),
+            group="body",
+        )
+        for i in range(1, n_nodes)
+        if rng.uniform() < 0.5
+    )
+    return Frame(
+        np.array(nodes).T,
+        elements=tuple(elements),
+        joints=tuple(jts),
+        point_masses=masses,
+        supports=(Support(0),) if supported else (),
+        outputs=(OutputPoint("tcp", n_nodes - 1, 6),),
+    )

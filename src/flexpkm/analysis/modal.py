@@ -36,7 +36,7 @@ Array = NDArray[np.float64]
 
 _OPTIONS: dict[str, Any] = {
     "check": True,  # Sturm-count verification
-    "rigid_tol": 1e-8,  # eigenvalues below rigid_tol * lambda_scale are rigid-body modes
+    "rigid_tol": 1e-11,  # eigenvalues below rigid_tol * lambda_scale are rigid-body modes
     "sturm": "auto",  # "sparse" (LU inertia), "dense" (scipy.linalg.ldl), "auto"
     "dense_below": 300,  # use dense eigh for models with fewer dofs (exact, fast)
     "tol": 0.0,  # eigsh tolerance (0 = machine precision)
@@ -273,8 +273,10 @@ def modal_analysis(
         Rayleigh damping ``C = alpha M + beta K`` [1/s, s] expressed as modal ratios
         ``zeta_r = alpha / (2 omega_r) + beta omega_r / 2``.
     options : mapping, optional
-        ``check`` (Sturm verification, default True), ``rigid_tol`` (1e-8: eigenvalues below
-        ``rigid_tol`` times the median ``K_ii / M_ii`` are rigid), ``sturm``
+        ``check`` (Sturm verification, default True), ``rigid_tol`` (1e-11: eigenvalues below
+        ``rigid_tol`` times the median ``K_ii / M_ii`` are rigid; round-off leaves rigid
+        modes near 1e-15 of it, and for steel members of a few cm the threshold is
+        ~0.1 Hz), ``sturm``
         (``"auto"``/``"sparse"``/``"dense"``), ``dense_below`` (dense ``eigh`` below this many
         dofs, 300), ``tol`` (``eigsh`` tolerance).
 

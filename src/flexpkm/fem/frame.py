@@ -135,7 +135,7 @@ class Element:
     name: str = ""
 
     def __post_init__(self) -> None:
-        label = self.name or f"element {self.nodes!r}"
+        label = f"element {self.name!r}" if self.name else f"element {self.nodes!r}"
         if not isinstance(self.nodes, (tuple, list)) or len(self.nodes) != 2:
             raise InputError(f"{label}: nodes must be a pair of node ids, got {self.nodes!r}")
         object.__setattr__(self, "nodes", tuple(self.nodes))
@@ -179,7 +179,7 @@ class PointMass:
     name: str = ""
 
     def __post_init__(self) -> None:
-        label = self.name or f"point mass at node {self.node!r}"
+        label = f"point mass {self.name!r}" if self.name else f"point mass at node {self.node!r}"
         object.__setattr__(self, "mass", check_nonnegative(f"{label} mass", self.mass))
         inertia = np.zeros((3, 3)) if self.inertia is None else np.asarray(self.inertia, float)
         if inertia.shape == (3,):
@@ -243,7 +243,7 @@ class Joint:
     name: str = ""
 
     def __post_init__(self) -> None:
-        label = self.name or f"joint {self.a!r}-{self.b!r}"
+        label = self.label
         check_choice(f"{label} kind", self.kind, JOINT_KINDS)
         axis = _vec3(f"{label} axis", self.axis, (1.0, 0.0, 0.0))
         if not np.linalg.norm(axis) > 0:
@@ -265,7 +265,7 @@ class Joint:
     @property
     def label(self) -> str:
         """Name for messages."""
-        return self.name or f"joint {self.a!r}-{self.b!r}"
+        return f"joint {self.name!r}" if self.name else f"joint {self.a!r}-{self.b!r}"
 
 
 @dataclass(frozen=True)
@@ -403,7 +403,7 @@ class Frame:
             self.node_index(p.node, p.name or "point mass")
         slaves: dict[int, str] = {}
         for rl in self.rigid_links:
-            lab = rl.name or f"rigid link {rl.master!r}-{rl.slave!r}"
+            lab = f"rigid link {rl.name!r}" if rl.name else f"rigid link {rl.master!r}-{rl.slave!r}"
             m, s = self.node_index(rl.master, lab), self.node_index(rl.slave, lab)
             self._claim(slaves, m, s, lab)
         for jt in self.joints:

@@ -1,0 +1,165 @@
+"""TCP receptance and dynamic stiffness: reciprocity, modal = direct, static limit, SDOF.
+
+References: Maxwell-Betti reciprocity (symmetric M, C, K give H = Hᵀ); thesis eqs.
+(3.2)-(3.3) (modal superposition and direct harmonic solution agree when every mode is
+kept and damping is classical); static limit H(0) = P K^-1 Pᵀ; single-dof receptance
+peak |H|max = 1 / (2 zeta sqrt(1 - zeta^2) k) at omega_n sqrt(1 - 2 zeta^2)
+(Ewins 2000, section 2.2; Chopra 4th ed. eq. 3.2.13).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from flexpkm.analysis.dynamic_stiffness import FRFResult, frf_direct, frf_modal
+from flexpkm.analysis.modal import modal_analysis
+from flexpkm.errors import InputError
+from flexpkm.fem import Frame, OutputPoint, PointMass, Support, assemble
+from tests.fem._helpers import member, random_frame
+
+RAYLEIGH = (20.0, 2e-6)
+
+
+@settings(max_examples=15)
+@given(st.integers(0, 10_000), st.booleans())
+def test_reciprocity_and_modal_equals_direct(seed: int, rotations: bool) -> None:
+    fe = assemble(random_frame(seed, joints=True, springs=True))
+    modes = modal_analysis(fe, fe.n_dof, rayleigh=RAYLEIGH)  # every mode
+    w1 = modes.omega[0]
+    w = np.array([0.3, 0.9, 1.0, 1.1, 2.5, 7.0]) * w1
+    Hm = frf_modal(modes, w, rotations=rotations).H
+    Hd = frf_direct(fe, w, rotations=rotations, rayleigh=RAYLEIGH).H
+    n = 6 if rotations else 3
+    assert Hm.shape == Hd.shape == (n, n, w.size)
+    scale = np.abs(Hd).max()
+    np.testing.assert_allclose(Hm, np.swapaxes(Hm, 0, 1), atol=1e-12 * scale)
+    np.testing.assert_allclose(Hd, np.swapaxes(Hd, 0, 1), atol=1e-9 * scale)
+    np.testing.assert_allclose(Hm, Hd, atol=1e-7 * scale)
+
+
+def test_static_limit_equals_static_compliance() -> None:
+    fe = assemble(random_frame(3, springs=True))
+    modes_all = modal_analysis(fe, fe.n_dof)
+    assert modes_all.rigid_modes == 0
+    static = fe.static_compliance("tcp", dofs=3)
+    zero = np.array([0.0])
+    scale = np.abs(static).max()
+    np.testing.assert_allclose(frf_direct(fe, zero).H[:, :, 0], static, atol=1e-10 * scale)
+    np.testing.assert_allclose(
+        frf_modal(modes_all, zero).H[:, :, 0].real, static, atol=1e-8 * scale
+    )
+    # truncated modes + residual compliance: exact at omega = 0 by construction, and far
+    # better than plain truncation below the first resonance
+    few = modal_analysis(fe, 3)
+    np.testing.assert_allclose(
+        frf_modal(few, zero, residual=True).H[:, :, 0].real, static, atol=1e-10 * scale
+    )
+    w = np.array([0.5 * few.omega[0]])
+    ref = frf_direct(fe, w, rayleigh=None).H
+    # compare undamped: recompute modes without damping
+    few0 = few.with_damping(0.0)
+    e_plain = np.abs(frf_modal(few0, w).H - ref).max()
+    e_resid = np.abs(frf_modal(few0, w, residual=True).H - ref).max()
+    assert e_resid < 0.1 * e_plain
+
+
+def sdof(k: float, m: float, zeta: float) -> Frame:
+    """One node on springs to ground in all six dofs, carrying a rigid body."""
+    return Frame(
+        np.zeros((3, 1)),
+        point_masses=(PointMass(0, m, inertia=[1e-3, 1e-3, 1e-3]),),
+        supports=(
+            Support(
+                0,
+                "all",
+                stiffness={"ux": k, "uy": 2 * k, "uz": 3 * k, "rx": 1.0, "ry": 1.0, "rz": 1.0},
+            ),
+        ),
+        outputs=(OutputPoint("tcp", 0),),
+        zeta=zeta,
+    )
+
+
+def test_sdof_peak_and_minimum_dynamic_stiffness() -> None:
+    k, m, zeta = 4e6, 2.5, 0.03
+    fe = assemble(sdof(k, m, zeta))
+    modes = modal_analysis(fe, 6)
+    wn = math.sqrt(k / m)
+    wp = wn * math.sqrt(1 - 2 * zeta**2)
+    w = np.sort(np.concatenate([np.linspace(0.0, 3 * wn, 2001), [wp]]))
+    res = frf_modal(modes, w)
+    kmin = res.min_dynamic_stiffness()
+    assert kmin["x"] == pytest.approx(2 * zeta * math.sqrt(1 - zeta**2) * k, rel=1e-9)
+    # y and z: same law with their own stiffness (peaks inside the grid to grid accuracy)
+    assert kmin["y"] == pytest.approx(2 * zeta * 2 * k, rel=5e-3)
+    assert kmin["z"] == pytest.approx(2 * zeta * 3 * k, rel=5e-3)
+    peaks = res.compliance_peaks()
+    assert peaks["x"][0][0] == pytest.approx(wp / (2 * math.pi), rel=1e-9)
+    assert res.H[0, 1].max() == 0.0  # uncoupled directions
+    np.testing.assert_allclose(res.H[0, 0, 0], 1.0 / k)
+
+
+def test_to_dict_layout_and_plot(tmp_path: Path) -> None:
+    fe = assemble(member(0.5, left="fixed", right="free"))
+    modes = modal_analysis(fe, 6)
+    w = 2 * np.pi * np.linspace(1.0, 2000.0, 50)
+    res = frf_modal(modes, w, point="tip")
+    d = res.to_dict()
+    assert set(d) >= {"freq_hz", "H", "modes_hz", "min_dynamic_stiffness_N_per_m"}
+    assert set(d["H"]) == {a + b for a in "xyz" for b in "xyz"}
+    assert set(d["H"]["xy"]) == {"re", "im"} and len(d["H"]["zz"]["re"]) == 50
+    assert set(d["min_dynamic_stiffness_N_per_m"]) == {"x", "y", "z"}
+    np.testing.assert_allclose(d["freq_hz"], res.freq_hz)
+    np.testing.assert_allclose(d["modes_hz"], modes.freq_hz)
+    json.dumps(d)
+    six = frf_modal(modes, w, point="tip", rotations=True)
+    assert six.H.shape == (6, 6, 50)
+    assert set(six.to_dict()["min_dynamic_stiffness_N_per_m"]) == {"x", "y", "z"}
+    from flexpkm.plotting import new_figure, save_figure
+
+    fig, ax = new_figure()
+    assert res.plot(ax) is ax
+    save_figure(fig, tmp_path / "frf.png")
+    assert (tmp_path / "frf.png").stat().st_size > 0
+    with pytest.raises(InputError, match="direction must be one of"):
+        res.plot(ax, directions=["w"])
+
+
+def test_rigid_modes_in_modal_frf() -> None:
+    """A free-free member: below the first flexible mode the receptance is mass-like
+    (negative real, ~ -1/(m w^2) along the axis for a rigid body)."""
+    frame = member(0.5, left="free", right="free")
+    fe = assemble(frame)
+    modes = modal_analysis(fe, 6)
+    assert modes.rigid_modes == 6
+    w = np.array([0.05 * modes.omega[0]])
+    res = frf_modal(modes, w, point="tip")
+    mass = sum(e.material.density * e.section.area * 0.5 for e in frame.elements)
+    assert res.H[0, 0, 0].real == pytest.approx(-1.0 / (mass * w[0] ** 2), rel=1e-3)
+    with pytest.raises(InputError, match="residual compliance needs a supported structure"):
+        frf_modal(modes, w, point="tip", residual=True)
+    ref = frf_direct(fe, w, point="tip")
+    np.testing.assert_allclose(res.H.real, ref.H.real, rtol=1e-2, atol=1e-9 * np.abs(ref.H).max())
+
+
+def test_bad_frequency_input() -> None:
+    fe = assemble(member(0.5))
+    modes = modal_analysis(fe, 3)
+    with pytest.raises(InputError, match="omega must be >= 0"):
+        frf_modal(modes, [-1.0, 2.0], point="tip")
+    with pytest.raises(InputError, match="omega must have 1 dimension"):
+        frf_direct(fe, [[1.0]], point="tip")
+    with pytest.raises(InputError, match="at least one frequency"):
+        frf_modal(modes, [], point="tip")
+    with pytest.raises(InputError, match="unknown output point 'tcp'"):
+        frf_modal(modes, [1.0])
+    with pytest.raises(TypeError, match="unexpected keyword"):
+        frf_modal(modes, [1.0], point="tip", zeta=0.1)
+    assert isinstance(frf_modal(modes, [1.0], point="tip"), FRFResult)

@@ -1,0 +1,183 @@
+"""Modal analysis of FE models: invariants, Sturm counts, damping, energies, MAC.
+
+References: generalised symmetric eigenproblem identities (Phiᵀ M Phi = I, Phiᵀ K Phi =
+diag(omega^2)); Sylvester's law of inertia (Sturm count, Bathe 1996 section 11.4.3);
+dimensional analysis (omega ~ sqrt(E)); Rayleigh damping ratios
+zeta_r = alpha/(2 omega_r) + beta omega_r / 2 (Chopra, Dynamics of Structures, 4th ed.,
+eq. 11.4.4); MAC (Allemang 2003).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from flexpkm.analysis.modal import mac, modal_analysis, sturm_count
+from flexpkm.beams import Beam, EndCondition, Segment, solve_modes
+from flexpkm.errors import InputError
+from flexpkm.fem import (
+    Element,
+    Frame,
+    Material,
+    PointMass,
+    Support,
+    assemble,
+    circular_tube,
+    rectangle,
+)
+from tests.fem._helpers import FLAT, STEEL, member, random_frame
+
+SEEDS = st.integers(0, 10_000)
+EIGSH = {"dense_below": 0}  # force the sparse shift-invert path on small models
+
+
+@settings(max_examples=25)
+@given(SEEDS, st.booleans())
+def test_orthonormality_and_sturm_count_on_random_frames(seed: int, sparse: bool) -> None:
+    fe = assemble(random_frame(seed))
+    modes = modal_analysis(fe, 8, options=EIGSH if sparse else None)
+    Phi = modes.shapes
+    assert Phi.shape == (fe.n_dof, modes.n_modes)
+    np.testing.assert_allclose(Phi.T @ (fe.M @ Phi), np.eye(modes.n_modes), atol=1e-9)
+    kk = Phi.T @ (fe.K @ Phi)
+    np.testing.assert_allclose(kk, np.diag(modes.omega**2), atol=1e-8 * modes.omega[-1] ** 2)
+    assert modes.sturm_checked
+    # the count below a shift in the gap after the last mode equals the modes found
+    lam = np.concatenate([np.zeros(modes.rigid_modes), modes.omega**2])
+    full = sla.eigh(fe.K.toarray(), fe.M.toarray(), eigvals_only=True)
+    k = lam.size
+    shift = 0.5 * (full[k - 1] + full[k])
+    if full[k] - full[k - 1] > 1e-6 * full[k]:
+        assert sturm_count(fe.K, fe.M, shift) == k
+        assert sturm_count(fe.K, fe.M, shift, method="dense") == k
+    # rigid-body/mechanism count agrees with the dense spectrum
+    assert modes.rigid_modes == int(np.sum(full < 1e-9 * full[-1]))
+    np.testing.assert_allclose(
+        modes.omega**2, full[modes.rigid_modes : k], rtol=1e-8, atol=1e-8 * full[k - 1]
+    )
+
+
+@settings(max_examples=15)
+@given(SEEDS, st.sampled_from([0.25, 4.0, 100.0]))
+def test_scaling_youngs_modulus_scales_frequencies_by_sqrt(seed: int, s: float) -> None:
+    """omega ~ sqrt(E): every stiffness (members and joint springs) scaled by s."""
+    w1 = modal_analysis(assemble(random_frame(seed)), 6).omega
+    w2 = modal_analysis(assemble(random_frame(seed, e_scale=s)), 6).omega
+    np.testing.assert_allclose(w2, np.sqrt(s) * w1, rtol=1e-8)
+
+
+def test_free_free_and_mechanisms_by_shift_invert() -> None:
+    fe = assemble(member(0.5, left="free", right="free"))
+    modes = modal_analysis(fe, 6, options=EIGSH)
+    assert modes.rigid_modes == 6 and modes.sturm_checked
+    ref = modal_analysis(fe, 6, options={"dense_below": 10_000})
+    np.testing.assert_allclose(modes.omega, ref.omega, rtol=1e-9)
+
+
+def test_repeated_frequencies_of_a_round_member_pass_the_check() -> None:
+    """y/z bending pairs of a round tube are exactly degenerate; the Sturm shift must not
+    fall between the two members of a pair."""
+    tube = circular_tube(0.02, 0.015)
+    for n in (1, 2, 3, 4, 5, 6, 7):  # cut the spectrum at every position of a pair
+        modes = modal_analysis(assemble(member(0.5, section=tube)), n, options=EIGSH)
+        assert modes.sturm_checked and modes.n_modes == n
+
+
+def test_mode_shapes_match_exact_beam_shapes_by_mac() -> None:
+    L = 0.5
+    frame = member(L, theory="euler-bernoulli")
+    fe = assemble(frame)
+    modes = modal_analysis(fe, 12)
+    _, _, direction = fe.energies(modes.shapes)
+    sel = np.flatnonzero(direction[1] > 0.99 * direction.sum(axis=0))[:3]
+    # transverse displacement uy of every mesh node, ordered along x
+    x = fe.coordinates[0]
+    order = np.argsort(x)
+    rows = 6 * order + 1
+    fe_shapes = fe.expand(modes.shapes[:, sel])[rows]
+    beam = Beam(
+        (Segment(L, STEEL.youngs_modulus * FLAT.iz, STEEL.density * FLAT.area),),
+        EndCondition.fixed(),
+        EndCondition.free(),
+    )
+    exact = solve_modes(beam, 3).evaluate(x[order])
+    m = mac(fe_shapes, exact)
+    assert np.all(np.diag(m) > 0.9999), np.diag(m)
+    # unweighted MACs of distinct modes are not zero (nodal sampling is not M-orthogonal),
+    # but they must equal those of the exact shapes sampled at the same points
+    np.testing.assert_allclose(m, mac(exact, exact), atol=1e-3)
+    # self-MAC with the mass matrix is the identity
+    np.testing.assert_allclose(
+        mac(modes.shapes, modes.shapes, fe.M), np.eye(modes.n_modes), atol=1e-9
+    )
+
+
+def test_energy_fractions_identify_the_flexible_part() -> None:
+    """A slender column carrying a heavy, stiff block: mode 1 strains the column and moves
+    the block."""
+    X = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 1.0, 1.2]])
+    frame = Frame(
+        X,
+        elements=(
+            Element((0, 1), circular_tube(0.02, 0.0), STEEL, group="column"),
+            Element((1, 2), rectangle(0.2, 0.2), STEEL, group="block"),
+        ),
+        point_masses=(PointMass(2, 5.0, group="tool"),),
+        supports=(Support(0),),
+    )
+    fe = assemble(frame)
+    modes = modal_analysis(fe, 4)
+    np.testing.assert_allclose(modes.strain_energy.sum(axis=0), 1.0)
+    np.testing.assert_allclose(modes.kinetic_energy.sum(axis=0), 1.0)
+    np.testing.assert_allclose(modes.direction.sum(axis=0), 1.0)
+    assert modes.dominant_group[0] == "column"
+    assert modes.strain_energy[modes.groups.index("column"), 0] > 0.99
+    ke = dict(zip(modes.groups, modes.kinetic_energy[:, 0], strict=True))
+    assert ke["block"] + ke["tool"] > 0.8
+    assert modes.dominant_direction[0] in ("x", "y")
+    assert modes.dominant_direction[:2] != ("x", "x")  # the sway pair is x and y
+    json.dumps(modes.to_dict())
+
+
+def test_damping_options() -> None:
+    fe = assemble(member(0.5))
+    modes = modal_analysis(fe, 5)
+    np.testing.assert_allclose(modes.zeta, 0.02)  # the frame default
+    z = modal_analysis(fe, 5, zeta=[0.01, 0.02]).zeta
+    np.testing.assert_allclose(z, [0.01, 0.02, 0.02, 0.02, 0.02])  # last value repeats
+    a, b = 5.0, 2e-6
+    r = modal_analysis(fe, 5, rayleigh=(a, b))
+    np.testing.assert_allclose(r.zeta, a / (2 * r.omega) + b * r.omega / 2)
+    np.testing.assert_allclose(modes.with_damping(rayleigh=(a, b)).zeta, r.zeta)
+    with pytest.raises(InputError, match="zeta must be < 1"):
+        modal_analysis(fe, 3, zeta=1.5)
+    with pytest.raises(InputError, match="either zeta or rayleigh"):
+        modal_analysis(fe, 3, zeta=0.1, rayleigh=(1.0, 0.0))
+    with pytest.raises(InputError, match="zeta"):
+        modal_analysis(fe, 3, zeta=-0.1)
+
+
+def test_results_are_read_only_and_arguments_untouched() -> None:
+    fe = assemble(member(0.5))
+    K0 = fe.K.toarray().copy()
+    modes = modal_analysis(fe, 3)
+    with pytest.raises(ValueError, match="read-only"):
+        modes.omega[0] = 0.0
+    with pytest.raises(ValueError, match="read-only"):
+        modes.shapes[0, 0] = 0.0
+    np.testing.assert_array_equal(fe.K.toarray(), K0)
+
+
+def test_n_modes_capped_at_available() -> None:
+    frame = Frame(
+        np.array([[0.0, 0.3], [0.0, 0.0], [0.0, 0.0]]),
+        elements=(Element((0, 1), circular_tube(0.02, 0.0), Material(200e9, 7850.0), n_sub=1),),
+        supports=(Support(0),),
+    )
+    modes = modal_analysis(assemble(frame), 50)
+    assert modes.n_modes == 6  # one element, one free node

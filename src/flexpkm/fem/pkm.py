@@ -48,6 +48,7 @@ _OPTIONS: dict[str, Any] = {
     "tcp_dofs": 3,
     "link_elements": None,
     "column_elements": None,
+    "rigid_columns": False,
 }
 
 
@@ -130,7 +131,9 @@ def machine_frame(
         Tool-tip pose ``(x, y, z [m], a, b, c [deg])`` instead of ``config``.
     options : dict, optional
         ``theory`` (``"timoshenko"`` or ``"euler-bernoulli"``), ``tcp_dofs`` (3 or 6),
-        ``link_elements`` / ``column_elements`` (override the model's mesh).
+        ``link_elements`` / ``column_elements`` (override the model's mesh),
+        ``rigid_columns`` (clamp every revolute housing to the ground: links + platform
+        only, the boundary conditions the shape functions assume).
 
     Returns
     -------
@@ -201,84 +204,80 @@ def machine_frame(
         Bp = pts[2]  # revolute centre
         a_rev = axes[2] / np.linalg.norm(axes[2])
         col = st.columns[i] if len(st.columns) == n else st.columns[0]
-        foot = np.array([Bp[0], Bp[1], 0.0])
         if Bp[2] > col.height + 1e-9 or Bp[2] < -1e-9:
             raise ConfigurationError(
                 f"chain {i + 1}: revolute height {Bp[2]:.4g} m lies outside its column "
                 f"(0..{col.height:.4g} m)"
             )
-        radial = foot / max(float(np.linalg.norm(foot)), 1e-300)
-        F = node(f"F{i + 1}", foot)
         H = node(f"H{i + 1}", Bp)
         B = node(f"B{i + 1}", Bp)
         S = node(f"S{i + 1}", tip)
-        cmat = _material(model, col.material)
-        csec = _section(col)
-        hb = float(Bp[2])
-        lower = max(1, round(n_col * hb / col.height)) if hb > 1e-9 else 0
-        # column: foot -> housing (-> top)
-        if lower:
-            elements.append(
-                Element(
-                    (F, H), csec, cmat, radial, lower, f"column{i + 1}", theory, f"column {i + 1}"
-                )
-            )
-        else:
-            links.append(RigidLink(F, H, f"column {i + 1} foot"))
-        if col.height - hb > 1e-9:
-            top = node(f"T{i + 1}", np.array([foot[0], foot[1], col.height]))
-            elements.append(
-                Element(
-                    (H, top),
-                    csec,
-                    cmat,
-                    radial,
-                    max(1, n_col - lower),
-                    f"column{i + 1}",
-                    theory,
-                    f"column {i + 1} top",
-                )
-            )
-            if col.mass:
-                masses.append(
-                    PointMass(top, col.mass, group="housing", name=f"column {i + 1} mass")
-                )
-        elif col.mass:
-            masses.append(PointMass(H, col.mass, group="housing", name=f"column {i + 1} mass"))
-        supports.append(
-            Support(
-                F,
-                "all",
-                stiffness={
-                    "ux": st.rail_stiffness,
-                    "uy": st.rail_stiffness,
-                    "uz": st.rail_stiffness,
-                    "rx": st.rail_rotational_stiffness,
-                    "ry": st.rail_rotational_stiffness,
-                    "rz": st.rail_rotational_stiffness,
-                },
-            )
-        )
-        if carriage_mass:
-            masses.append(PointMass(F, carriage_mass, group="carriage", name=f"carriage {i + 1}"))
         hnode = H
-        if st.servo_stiffness is not None:
-            hnode = node(f"Hs{i + 1}", Bp)
-            slide_axis = axes[1] / np.linalg.norm(axes[1])
-            joints_.append(
-                Joint(
-                    H,
-                    hnode,
-                    "prismatic",
-                    slide_axis,
-                    stiffness=st.servo_stiffness,
-                    name=f"slide {i + 1}",
+        if opts["rigid_columns"]:
+            supports.append(Support(H, "all"))
+        else:
+            foot = np.array([Bp[0], Bp[1], 0.0])
+            radial = foot / max(float(np.linalg.norm(foot)), 1e-300)
+            F = node(f"F{i + 1}", foot)
+            cmat = _material(model, col.material)
+            csec = _section(col)
+            hb = float(Bp[2])
+            lower = max(1, round(n_col * hb / col.height)) if hb > 1e-9 else 0
+            if lower:  # column: foot -> housing (-> top)
+                elements.append(
+                    Element(
+                        (F, H),
+                        csec,
+                        cmat,
+                        radial,
+                        lower,
+                        f"column{i + 1}",
+                        theory,
+                        f"column {i + 1}",
+                    )
                 )
-            )
+            else:
+                links.append(RigidLink(F, H, f"column {i + 1} foot"))
+            top = H
+            if col.height - hb > 1e-9:
+                top = node(f"T{i + 1}", np.array([foot[0], foot[1], col.height]))
+                elements.append(
+                    Element(
+                        (H, top),
+                        csec,
+                        cmat,
+                        radial,
+                        max(1, n_col - lower),
+                        f"column{i + 1}",
+                        theory,
+                        f"column {i + 1} top",
+                    )
+                )
+            if col.mass:
+                masses.append(PointMass(top, col.mass, group="housing", name=f"column {i + 1}"))
+            k_t, k_r = st.rail_stiffness, st.rail_rotational_stiffness
+            rail = {"ux": k_t, "uy": k_t, "uz": k_t, "rx": k_r, "ry": k_r, "rz": k_r}
+            supports.append(Support(F, "all", stiffness=rail))
+            if carriage_mass:
+                masses.append(
+                    PointMass(F, carriage_mass, group="carriage", name=f"carriage {i + 1}")
+                )
+            if st.servo_stiffness is not None:
+                hnode = node(f"Hs{i + 1}", Bp)
+                slide_axis = axes[1] / np.linalg.norm(axes[1])
+                joints_.append(
+                    Joint(
+                        H,
+                        hnode,
+                        "prismatic",
+                        slide_axis,
+                        stiffness=st.servo_stiffness,
+                        name=f"slide {i + 1}",
+                    )
+                )
         if housing_mass:
             masses.append(PointMass(hnode, housing_mass, group="housing", name=f"housing {i + 1}"))
         e_link = (tip - Bp) / np.linalg.norm(tip - Bp)
-        rel_r = ("ux", "uy", "uz", "rx") if bearing else None
         joints_.append(
             Joint(
                 hnode,
@@ -287,7 +286,7 @@ def machine_frame(
                 a_rev,
                 e_link,
                 stiffness=None if bearing is None else {**bearing, "rx": 0.0},
-                released=rel_r,
+                released=("ux", "uy", "uz", "rx") if bearing else None,
                 name=f"revolute {i + 1}",
             )
         )
@@ -296,7 +295,6 @@ def machine_frame(
                 (B, S), link_sec, link_mat, a_rev, n_link, f"link{i + 1}", theory, f"link {i + 1}"
             )
         )
-        rel_s = ("ux", "uy", "uz", "rx", "ry", "rz") if bearing else None
         joints_.append(
             Joint(
                 "C",
@@ -305,7 +303,7 @@ def machine_frame(
                 e_link,
                 a_rev,
                 stiffness=None if bearing is None else {**bearing, "rx": 0.0, "ry": 0.0, "rz": 0.0},
-                released=rel_s,
+                released=("ux", "uy", "uz", "rx", "ry", "rz") if bearing else None,
                 name=f"spherical {i + 1}",
             )
         )

@@ -1,0 +1,102 @@
+"""Shape-function accuracy study (thesis section 2.2.2) and configuration FRFs (Table 3.3).
+
+References: the whole-machine FE link modes must converge to the exact single-link
+frequencies of ``flexpkm.beams`` (fixed-pinned out of plane, pinned-pinned in plane) when
+the platform becomes immobile (r -> inf) with rigid columns and Euler–Bernoulli links —
+an independent computation (dynamic-stiffness beam solver vs frame FE); eq. (2.45) is
+recomputed from the returned fields.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from flexpkm.analysis.modal import modal_analysis
+from flexpkm.analysis.shape_accuracy import (
+    classify_link_modes,
+    configuration_frfs,
+    shape_function_accuracy,
+)
+from flexpkm.beams.shapes import LinkProperties, shape_sweep
+from flexpkm.errors import InputError
+from flexpkm.fem import assemble
+from flexpkm.fem.pkm import link_mass_ratio_model, machine_frame
+from flexpkm.models import load_model
+
+
+def test_immobile_platform_limit_matches_exact_link_modes() -> None:
+    model = load_model("mmt")
+    link = LinkProperties.from_model(model)
+    mf = machine_frame(
+        link_mass_ratio_model(model, 1e5),
+        "Home",
+        options={"rigid_columns": True, "theory": "euler-bernoulli", "link_elements": 16},
+    )
+    c = classify_link_modes(mf, modal_analysis(assemble(mf.frame), 30))
+    fp = shape_sweep("fixed-pinned", [1.0], 1).freq_hz(link)[0, 0]
+    pp = shape_sweep("pinned-pinned", [1.0], 2).freq_hz(link)[0]
+    assert math.isclose(c.frequency("out-of-plane", 2), fp, rel_tol=2e-4)
+    assert math.isclose(c.frequency("in-plane", 1), pp[0], rel_tol=2e-4)
+    assert math.isclose(c.frequency("in-plane", 2), pp[1], rel_tol=2e-4)
+    # each family holds one mode per link
+    for plane in ("in-plane", "out-of-plane"):
+        orders = [int(o) for p, o in zip(c.plane, c.order, strict=True) if p == plane]
+        assert orders[:6] == [1, 1, 1, 2, 2, 2]
+
+
+def test_accuracy_study_fields_are_consistent() -> None:
+    model = load_model("mmt")
+    r = np.array([0.01, 1.0])
+    res = shape_function_accuracy(model, r, options={"rigid_columns": True, "n_modes": 24})
+    assert res.targets[0] == "first out-of-plane"
+    assert len(res.classifications) == 2
+    for t in range(4):
+        fe = res.fe_freq_hz[t]
+        assert np.all(np.isfinite(fe))
+        err = np.abs(res.shape_freq_hz[t] - fe) / fe * 100  # eq. (2.45)
+        np.testing.assert_allclose(res.error_percent[t], err)
+        for k in range(r.size):
+            best = res.candidates[t][int(np.argmin(err[:, k]))]
+            assert res.recommended[t][k] == best
+    # heavier platform: lower first out-of-plane link mode (Fig. 2.7 trend)
+    assert res.fe_freq_hz[0, 1] < res.fe_freq_hz[0, 0]
+    # thesis section 2.2.2 / Table 2.3: pinned-pinned is best for both in-plane modes
+    assert set(res.recommended[2]) == {"first pinned-pinned"}
+    assert set(res.recommended[3]) == {"second pinned-pinned"}
+    assert set(res.recommended[0]) == {"first fixed-mass"}
+    rows = res.table()
+    assert {row["mode"] for row in rows} == set(res.targets)
+    d = res.to_dict()
+    assert len(d["fe_freq_hz"]) == 4 and d["table"] == rows
+
+
+def test_accuracy_study_bad_input() -> None:
+    model = load_model("mmt")
+    with pytest.raises(InputError, match="mass_ratios"):
+        shape_function_accuracy(model, [-1.0])
+    with pytest.raises(InputError, match="mass_ratios"):
+        shape_function_accuracy(model, [])
+    with pytest.raises(TypeError, match="unknown option"):
+        shape_function_accuracy(model, [1.0], options={"shapes": 3})
+    with pytest.raises(InputError, match="PKMModel"):
+        shape_function_accuracy(load_model("smartlink"), [1.0])
+
+
+def test_configuration_frfs_peaks() -> None:
+    model = load_model("prototype2")
+    w = 2 * np.pi * np.linspace(5.0, 600.0, 400)
+    res = configuration_frfs(model, ["Home", "AA"], w, n_modes=20)
+    assert res.configurations == ("Home", "AA")
+    for k, frf in enumerate(res.frfs):
+        mag = np.abs(np.diagonal(frf.H, axis1=0, axis2=1))
+        np.testing.assert_allclose(res.peak_amplitude[:, k], mag.max(axis=0))
+        # the dominant peak sits at a natural frequency (within the grid spacing)
+        spacing = (600.0 - 5.0) / 399
+        assert np.min(np.abs(frf.modes_hz - res.dominant_hz[k])) <= spacing
+        assert res.first_mode_hz[k] == pytest.approx(frf.modes_hz[0])
+    assert res.to_dict()["dominant_direction"] == list(res.dominant_direction)
+    with pytest.raises(InputError, match="no configurations"):
+        configuration_frfs(model, [])

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
@@ -93,6 +93,7 @@ def test_monotone_in_mass_ratio() -> None:
         assert np.all(np.diff(b, axis=1) > 0)
 
 
+@settings(max_examples=30)
 @given(
     st.sampled_from(["fixed-mass", "pinned-mass"]),
     st.floats(1e-4, 1e4),

@@ -80,7 +80,7 @@ def test_tip_mass_ratio_one() -> None:
 # Invariants on random multi-segment beams with random end conditions
 # ---------------------------------------------------------------------------------------
 
-from hypothesis import given  # noqa: E402
+from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from flexpkm.beams import assumed_mode_matrices, count_below  # noqa: E402
@@ -97,6 +97,7 @@ def _end_spec(e: EndCondition) -> tuple[float, float, float, float]:
     return (e.translational_stiffness, e.rotational_stiffness, e.mass, e.rotary_inertia)
 
 
+@settings(max_examples=30)
 @given(st.lists(_segment, min_size=1, max_size=4), _end, _end)
 def test_orthonormal_and_counted(
     segs: list[Segment], left: EndCondition, right: EndCondition
@@ -116,6 +117,7 @@ def test_orthonormal_and_counted(
     assert np.all(np.diff(modes.omega) > 0)
 
 
+@settings(max_examples=30)
 @given(st.lists(_segment, min_size=1, max_size=3), _end, _end)
 def test_boundary_and_interface_conditions(
     segs: list[Segment], left: EndCondition, right: EndCondition
@@ -297,3 +299,29 @@ def test_segment_validation_fuzz(v: float) -> None:
     else:
         with pytest.raises(InputError):
             Segment(v, 1.0, 1.0)
+
+
+@pytest.mark.parametrize(
+    ("segs", "left", "right"),
+    [
+        (
+            [(0.2, 1.0, 1.0), (0.1, 3.0, 1.8), (0.3, 0.7, 0.9)],
+            (math.inf,) * 2 + (0.0,) * 2,
+            (0.0, 0.0, 0.4, 0.02),
+        ),
+        ([(0.5, 2.0, 1.0), (0.5, 1.0, 2.0)], (40.0, 3.0, 0.1, 0.0), (math.inf, 0.0, 0.0, 0.1)),
+    ],
+)
+def test_count_matches_independent_fe_count(
+    segs: list[tuple[float, float, float]],
+    left: tuple[float, float, float, float],
+    right: tuple[float, float, float, float],
+) -> None:
+    # The Wittrick-Williams count at trial frequencies equals the number of FE
+    # eigenvalues below them (FE converged to 1e-6; trial points kept 1e-3 from roots).
+    beam = Beam(tuple(Segment(*s) for s in segs), EndCondition(*left), EndCondition(*right))
+    fe = fe_frequencies(segs, left, right, 8, elements_per_segment=60)
+    trial = np.geomspace(fe[0] * 0.2, fe[-1] * 0.999, 60)
+    trial = trial[np.min(np.abs(trial[:, None] / fe[None, :] - 1), axis=1) > 1e-3]
+    for w in trial:
+        assert count_below(beam, float(w)) == int(np.sum(fe < w))

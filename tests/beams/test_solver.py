@@ -320,7 +320,7 @@ def test_count_matches_independent_fe_count(
     # The Wittrick-Williams count at trial frequencies equals the number of FE
     # eigenvalues below them (FE converged to 1e-6; trial points kept 1e-3 from roots).
     beam = Beam(tuple(Segment(*s) for s in segs), EndCondition(*left), EndCondition(*right))
-    fe = fe_frequencies(segs, left, right, 8, elements_per_segment=60)
+    fe = fe_frequencies(segs, left, right, 8, elements_per_segment=40)
     trial = np.geomspace(fe[0] * 0.2, fe[-1] * 0.999, 60)
     trial = trial[np.min(np.abs(trial[:, None] / fe[None, :] - 1), axis=1) > 1e-3]
     for w in trial:

@@ -52,7 +52,7 @@ def plot_template(tpl: Template, ax: Any = None, *, freq_index: ArrayLike | None
     ph, mag = tpl.nichols()
     for j in _pick(tpl.omega.shape[0], freq_index):
         line = axis.plot(ph[:, j], mag[:, j], ".", ms=3, label=f"{tpl.omega[j] / 2 / np.pi:.0f} Hz")
-        axis.plot(ph[tpl.nominal, j], mag[tpl.nominal, j], "k*", color=line[0].get_color(), ms=8)
+        axis.plot(ph[tpl.nominal, j], mag[tpl.nominal, j], "*", color=line[0].get_color(), ms=8)
     axis.set_xlabel("phase [deg]")
     axis.set_ylabel("magnitude [dB]")
     axis.set_title("QFT plant templates (* nominal)")

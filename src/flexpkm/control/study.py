@@ -160,6 +160,16 @@ class ControlStudy:
             f"scheme {name!r} was not computed; have {[s.controller.scheme for s in self.schemes]}"
         )
 
+    def fraction_lower_T(self, a: str, b: str, fmax_hz: float = 1000.0) -> float:
+        """Share of ``0 .. fmax_hz`` (linear in Hz) where scheme ``a`` has a lower worst-case
+        ``|T|`` than scheme ``b`` (thesis Fig. 5.9: modified below resonance-shifted "for
+        almost the entire frequency range")."""
+        fa, fb = self.scheme(a).frf, self.scheme(b).frf
+        f = np.linspace(float(fa.freq_hz[0]), check_positive("fmax_hz", fmax_hz), 4000)
+        ta = np.interp(f, fa.freq_hz, fa.worst_case_T_db())
+        tb = np.interp(f, fb.freq_hz, fb.worst_case_T_db())
+        return float(np.mean(ta < tb))
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: family, tuning and one record per scheme."""
         return {

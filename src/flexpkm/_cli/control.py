@@ -1,0 +1,191 @@
+"""``flexpkm control``: design and compare the IRC schemes on a plant family (issue 5)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from flexpkm._cli._common import (
+    JsonOption,
+    PlotOption,
+    SetOption,
+    handle_errors,
+    parse_float_list,
+    print_json,
+)
+from flexpkm.errors import InputError
+
+_SCHEMES = ("standard-irc", "resonance-shifted-irc", "modified-irc")
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``control`` command to ``app``."""
+
+    @app.command("control")
+    @handle_errors
+    def control_cmd(
+        scheme: Annotated[
+            str,
+            typer.Option(
+                "--scheme", help="standard-irc | resonance-shifted-irc | modified-irc | all."
+            ),
+        ] = "all",
+        plant: Annotated[
+            str,
+            typer.Option(
+                "--plant",
+                help="table51 (the 1x/4x plants of Table 5.1), ranges (Table 5.1 ranges "
+                "varied independently) or smartlink (the model over --tip-mass-scale).",
+            ),
+        ] = "table51",
+        plant_ranges: Annotated[
+            Path | None,
+            typer.Option("--plant-ranges", help="TOML/JSON file of ranges ([nominal], [heavy])."),
+        ] = None,
+        n_plants: Annotated[
+            int,
+            typer.Option("--n-plants", help="Ranges: grid levels per parameter (or samples)."),
+        ] = 2,
+        sampling: Annotated[
+            str, typer.Option("--sampling", help="Ranges sampling: grid | random.")
+        ] = "grid",
+        seed: Annotated[int, typer.Option("--seed", help="Seed for --sampling random.")] = 0,
+        model: Annotated[
+            str, typer.Option("--model", help="Smart-link model name or TOML file.")
+        ] = "smartlink",
+        set_: SetOption = None,
+        tip_mass_scale: Annotated[
+            str, typer.Option("--tip-mass-scale", help="Tip-mass scales, e.g. 1,4.")
+        ] = "1,4",
+        pair: Annotated[int, typer.Option("--pair", help="PZT pair (1-based).")] = 1,
+        target_modes: Annotated[
+            str, typer.Option("--target-modes", help="Targeted modes (1-based), e.g. 1,3.")
+        ] = "1,3",
+        fs_hz: Annotated[float, typer.Option("--fs-hz", help="Controller sample rate [Hz].")] = (
+            4000.0
+        ),
+        method: Annotated[
+            str, typer.Option("--method", help="Discretisation: zoh | tustin | prewarp.")
+        ] = "prewarp",
+        mu: Annotated[float, typer.Option("--mu", help="QFT robust-stability bound.")] = 1.2,
+        shift_gain: Annotated[
+            float | None, typer.Option("--shift-gain", help="Fixed K of the shifted schemes.")
+        ] = None,
+        k: Annotated[float | None, typer.Option("--k", help="IRC gain k (skips tuning).")] = None,
+        p: Annotated[float | None, typer.Option("--p", help="IRC pole p [rad/s].")] = None,
+        delta: Annotated[float | None, typer.Option("--delta", help="Feed-through.")] = None,
+        export: Annotated[
+            Path | None,
+            typer.Option("--export", help="Write <scheme>.json (SOS) and <scheme>.h to DIR."),
+        ] = None,
+        require_stable: Annotated[
+            bool, typer.Option("--require-stable", help="Fail (exit 2) on an unstable design.")
+        ] = False,
+        plot: PlotOption = None,
+        json_out: JsonOption = False,
+    ) -> None:
+        """Tune the IRC schemes and compare robustness (QFT) and attenuation (thesis ch. 5)."""
+        from rich.console import Console
+
+        from flexpkm.control import (
+            IRCController,
+            compare_schemes,
+            export_c_header,
+            export_json,
+            load_plant_ranges,
+            smartlink_family,
+            table51_family,
+        )
+
+        err = Console(stderr=True)
+        schemes = list(_SCHEMES) if scheme == "all" else [scheme]
+        for s in schemes:
+            if s not in _SCHEMES:
+                raise InputError(f"--scheme must be one of {', '.join(_SCHEMES)} or all; got {s!r}")
+        targets = [int(v) for v in parse_float_list("--target-modes", target_modes)]
+        if any(
+            t != v
+            for t, v in zip(targets, parse_float_list("--target-modes", target_modes), strict=True)
+        ):
+            raise InputError(f"--target-modes must be integers, got {target_modes!r}")
+        if plant_ranges is not None:
+            plant = "ranges"
+        if plant == "table51":
+            family = table51_family()
+        elif plant == "ranges":
+            family = load_plant_ranges(plant_ranges, n=n_plants, sampling=sampling, seed=seed)
+        elif plant == "smartlink":
+            scales = parse_float_list("--tip-mass-scale", tip_mass_scale)
+            with err.status("computing the smart-link plants ..."):
+                family = smartlink_family(model, scales, pair=pair, overrides=set_ or ())
+        else:
+            raise InputError(f"--plant must be table51, ranges or smartlink; got {plant!r}")
+        options: dict[str, object] = {"mu": mu, "method": method, "shift_gain": shift_gain}
+        if k is not None or p is not None or delta is not None:
+            if k is None or p is None or delta is None:
+                raise InputError("--k, --p and --delta must be given together (or none)")
+            options["controller"] = IRCController("standard-irc", k, p, delta)
+        with err.status(f"designing {len(schemes)} scheme(s) on {family.n_plants} plants ..."):
+            study = compare_schemes(
+                family,
+                schemes,
+                target_modes=targets,
+                fs_hz=fs_hz,
+                options=options,
+                require_stable=require_stable,
+            )
+        if export is not None:
+            for r in study.schemes:
+                name = r.controller.scheme.replace("-", "_")
+                export_json(r.discrete, export / f"{name}.json")
+                export_c_header(r.discrete, export / f"{name}.h", name=name)
+        if plot is not None:
+            from flexpkm.plotting.control import save_study_plot
+
+            save_study_plot(study, plot)
+        if json_out:
+            print_json([r.to_dict() for r in study.schemes])
+            return
+        _print_table(study)
+
+
+def _print_table(study: object) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    from flexpkm.control import ControlStudy
+
+    if not isinstance(study, ControlStudy):  # pragma: no cover
+        return
+    fam = study.family
+    table = Table(title=f"IRC schemes on {fam.name} ({fam.n_plants} plants)")
+    for col in (
+        "scheme",
+        "gains",
+        "stable range",
+        "all stable",
+        "attenuation (worst) [dB]",
+        "max |T| [dB]",
+        "sampled loop",
+    ):
+        table.add_column(col)
+    for r in study.schemes:
+        d = r.to_dict()
+        gains = ", ".join(f"{k}={v:.4g}" for k, v in d["gains"].items())
+        rng = d["stable_gain_range"]
+        att = ", ".join(f"{k} {v:.1f}" for k, v in d["attenuation_db"].items())
+        table.add_row(
+            d["scheme"],
+            gains,
+            f"{d['stable_gain']} in ({rng[0]:.4g}, {rng[1]:.4g})",
+            str(d["stable_for_all_plants"]),
+            att,
+            f"{max(d['worst_case_T_db']):.2f}",
+            "stable" if d["discrete"]["stable_for_all_plants"] else "UNSTABLE",
+        )
+    Console().print(table)
+    for r in study.schemes:
+        for w in r.warnings:
+            typer.echo(f"warning ({r.controller.scheme}): {w}", err=True)

@@ -57,13 +57,16 @@ def krylov(u: NDArray[Any]) -> Array:
         if umax ** (4 * n) * _INV_FACT[4 * n] < 1e-18:
             n_terms = n
             break
-    powers = [np.ones_like(u), u, u * u, u * u * u]
-    for i in range(4):
-        acc = np.zeros_like(u)
-        # Horner in u**4 from the highest term down.
-        for k in range(n_terms - 1, -1, -1):
-            acc = acc * u4 + _INV_FACT[4 * k + i]
-        out[i] = acc * powers[i]
+    # Horner in u**4 from the highest term down, all four functions at once.
+    acc = np.zeros((4, *u.shape))
+    coef = _INV_FACT[: 4 * n_terms].reshape(n_terms, 4)
+    shape = (4,) + (1,) * u.ndim
+    for k in range(n_terms - 1, -1, -1):
+        acc = acc * u4 + coef[k].reshape(shape)
+    out[0] = acc[0]
+    out[1] = acc[1] * u
+    out[2] = acc[2] * (u * u)
+    out[3] = acc[3] * (u * u * u)
     return out
 
 
@@ -237,6 +240,42 @@ def _basis_scalar(kind: str, u: float, lam: float) -> Array:
 
 
 _SCALAR_INV_FACT = [float(v) for v in _INV_FACT]
+
+
+def end_bases(kinds: tuple[str, ...], lam: NDArray[Any]) -> tuple[Array, Array]:
+    """Bases at both ends of every segment: ``B0[s] = basis(kinds[s], 0)``, ``B1[s]`` at
+    ``u = lam[s]``; each of shape ``(n_segments, 4, 4)`` (derivative, function)."""
+    lam = np.asarray(lam, dtype=float)
+    ns = lam.size
+    B0 = np.empty((ns, 4, 4))
+    B1 = np.empty((ns, 4, 4))
+    kry = np.array([k == "krylov" for k in kinds])
+    if np.any(kry):
+        S = krylov(lam[kry])  # (4, n_k)
+        cyc = np.array([[(j - d) % 4 for j in range(4)] for d in range(4)])
+        B1[kry] = np.moveaxis(S[cyc], -1, 0)
+        B0[kry] = (cyc == 0).astype(float)
+    ex = ~kry
+    if np.any(ex):
+        le = lam[ex]
+        c, s, e = np.cos(le), np.sin(le), np.exp(-le)
+        one, zero = np.ones_like(le), np.zeros_like(le)
+        B0[ex] = np.moveaxis(
+            np.array(
+                [
+                    [one, zero, one, e],
+                    [zero, one, -one, e],
+                    [-one, zero, one, e],
+                    [zero, -one, -one, e],
+                ]
+            ),
+            -1,
+            0,
+        )
+        B1[ex] = np.moveaxis(
+            np.array([[c, s, e, one], [-s, c, -e, one], [-c, -s, e, one], [s, -c, -e, one]]), -1, 0
+        )
+    return B0, B1
 
 
 def basis_kind(lam: float) -> str:

@@ -19,6 +19,7 @@ computing natural frequencies of elastic structures", Q. J. Mech. Appl. Math. 24
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -33,6 +34,7 @@ from flexpkm.beams._special import (
     basis,
     basis_kind,
     clamped_count,
+    end_bases,
     negative_count,
     segment_dsm_terms,
 )
@@ -213,12 +215,7 @@ def _coefficient_matrix(beam: Beam, omega: float, kinds: tuple[str, ...]) -> Arr
     betas = _betas(beam, omega)
     A = np.zeros((4 * ns, 4 * ns))
     w2 = omega * omega
-    B0 = []
-    B1 = []
-    for i, s in enumerate(beam.segments):
-        lam = betas[i] * s.length
-        B0.append(basis(kinds[i], np.array([0.0]), lam)[:, :, 0])
-        B1.append(basis(kinds[i], np.array([lam]), lam)[:, :, 0])
+    B0, B1 = end_bases(kinds, betas * np.array([s.length for s in beam.segments]))
     row = 0
     # left end, segment 0 at xi = 0
     s0, b = beam.segments[0], betas[0]
@@ -413,9 +410,10 @@ class BeamModes:
 # ---------------------------------------------------------------------------------------
 
 
+@functools.lru_cache(maxsize=64)
 def _gauss(n: int) -> tuple[Array, Array]:
     x, w = np.polynomial.legendre.leggauss(n)
-    return x, w
+    return readonly(x), readonly(w)
 
 
 def solve_modes(

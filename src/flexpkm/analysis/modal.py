@@ -311,18 +311,28 @@ def modal_analysis(
 
     dense = n <= int(opts["dense_below"])
     if dense:
-        lam_all, vec_all = sla.eigh(K.toarray(), M.toarray())
+        n_rigid_s = sturm_count(K, M, lam_rigid, method=sturm_method)
+        hi = min(n, n_rigid_s + n_req + 1)  # +1 for the gap check
+        lam_all, vec_all = _dense_shift_invert(K, M, -1e-4 * lam_scale, hi)
         n_rigid = int(np.count_nonzero(lam_all < lam_rigid))
+        if n_rigid != n_rigid_s:
+            raise RootCountError(f"rigid-mode count: eigh found {n_rigid}, Sturm count {n_rigid_s}")
         n_flex = min(n_req, n - n_rigid)
         lam = lam_all[: n_rigid + n_flex]
         vec = vec_all[:, : n_rigid + n_flex]
         checked = False
         if opts["check"]:
-            n_rigid_s = sturm_count(K, M, lam_rigid, method=sturm_method)
-            if n_rigid_s != n_rigid:
-                raise RootCountError(
-                    f"rigid-mode count: eigh found {n_rigid}, Sturm count {n_rigid_s}"
-                )
+            k = n_rigid + n_flex
+            if k < lam_all.size and lam_all[k] - lam_all[k - 1] > 1e-6 * abs(lam_all[k]):
+                shift = 0.5 * (lam_all[k - 1] + lam_all[k])
+                count = sturm_count(K, M, shift, method=sturm_method)
+                if count != k:
+                    raise RootCountError(
+                        f"modal_analysis: eigh found {k} eigenvalues below {shift:.6g} "
+                        f"rad^2/s^2, the Sturm count is {count}"
+                    )
+            # k == n (whole spectrum) or a repeated eigenvalue at the cut: LAPACK's dense
+            # solution contains every eigenvalue, nothing can be missed
             checked = True
     else:
         n_rigid = sturm_count(K, M, lam_rigid, method=sturm_method)
@@ -371,6 +381,35 @@ def modal_analysis(
         sturm_checked=bool(checked),
         fe=fe,
     )
+
+
+def _dense_shift_invert(K: Any, M: Any, sigma: float, k: int) -> tuple[Array, Array]:
+    """Lowest ``k`` eigenpairs of a small pencil by dense shift-invert.
+
+    With ``K - sigma M = L Lᵀ`` (``sigma < 0``), the largest eigenvalues ``mu`` of
+    ``A = L⁻¹ M L⁻ᵀ`` give ``lambda = sigma + 1/mu``; LAPACK's absolute accuracy in ``mu``
+    is then a relative accuracy for the lowest modes (a plain ``eigh(K, M)`` loses about
+    ``lambda_max / lambda_1`` in relative accuracy of the first mode).
+    """
+    n = K.shape[0]
+    Kd = K.toarray() - sigma * M.toarray()
+    Md = M.toarray()
+    try:
+        Lc = sla.cholesky(Kd, lower=True)
+    except sla.LinAlgError:
+        raise ConvergenceError(
+            "K - sigma M is not positive definite: the stiffness or mass matrix is indefinite"
+        ) from None
+    X = sla.solve_triangular(Lc, Md, lower=True)
+    A = sla.solve_triangular(Lc, X.T, lower=True)
+    A = 0.5 * (A + A.T)
+    mu, Y = sla.eigh(A, subset_by_index=(n - k, n - 1))
+    mu, Y = mu[::-1], Y[:, ::-1]
+    if np.any(mu <= 0):
+        raise ConvergenceError("dense shift-invert found a non-positive eigenvalue of M")
+    lam = sigma + 1.0 / mu
+    vec = sla.solve_triangular(Lc, Y, lower=True, trans="T")
+    return np.asarray(lam), np.asarray(vec)
 
 
 def _solve_checked(

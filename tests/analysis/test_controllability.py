@@ -59,7 +59,11 @@ def test_finite_horizon_matches_quadrature_and_tends_to_infinite() -> None:
     t = 1.3
     # Independent: composite Simpson quadrature of eq. (4.18).
     taus = np.linspace(0.0, t, 2001)
-    vals = np.stack([scipy.linalg.expm(a * s) @ b @ b.T @ scipy.linalg.expm(a.T * s) for s in taus])
+    step = scipy.linalg.expm(a * (taus[1] - taus[0]))
+    e = [np.eye(4)]
+    for _ in taus[1:]:
+        e.append(e[-1] @ step)
+    vals = np.stack([ek @ b @ b.T @ ek.T for ek in e])
     ref = scipy.integrate.simpson(vals, x=taus, axis=0)
     w = controllability_gramian(a, b, horizon=t)
     assert np.allclose(w, ref, rtol=1e-8, atol=1e-12 * np.abs(ref).max())

@@ -63,7 +63,7 @@ __all__ = [
     "smartlink_study",
 ]
 
-_DEFAULTS: dict[str, Any] = {"method": "eig", "max_cond": 1e8}
+_DEFAULTS: dict[str, Any] = {"method": "eig", "max_cond": 1e8, "balance": True}
 
 
 def _as_ab(sys_or_a: Any, b: ArrayLike | None) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -95,29 +95,65 @@ def _as_ab(sys_or_a: Any, b: ArrayLike | None) -> tuple[NDArray[np.float64], NDA
     )
 
 
+def _balance(a: NDArray[np.float64], iterations: int = 30) -> NDArray[np.float64]:
+    """Diagonal scaling ``s`` (powers of 2) making row and column norms of
+    ``diag(s)^-1 A diag(s)`` comparable; vectorised over the batch (Osborne's iteration,
+    all rows at once with half steps, which keeps the simultaneous update from
+    oscillating).  Powers of 2 make the similarity exact in floating point.
+
+    References
+    ----------
+    E. E. Osborne, "On pre-conditioning of matrices", J. ACM 7(4), 1960.
+    """
+    n = a.shape[-1]
+    s = np.ones((*a.shape[:-2], n))
+    off = ~np.eye(n, dtype=bool)
+    absa = np.abs(a) * off
+    for _ in range(iterations):
+        scaled = absa / s[..., :, None] * s[..., None, :]
+        c = scaled.sum(axis=-2)
+        r = scaled.sum(axis=-1)
+        good = (c > 0) & (r > 0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            e = np.where(good, np.round(0.25 * np.log2(np.where(good, r / c, 1.0))), 0.0)
+        if not np.any(e):
+            break
+        s = s * np.exp2(e)
+    return s
+
+
 def _gram_eig(
     a: NDArray[np.float64], q: NDArray[np.float64], horizon: float, max_cond: float
-) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """Batched Gramian by diagonalisation; returns (W, ok) with ok per batch item."""
+) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.complex128]]:
+    """Batched Gramian by diagonalisation; returns (W, ok, eigenvalues), ok per item."""
     lam, v = np.linalg.eig(a)
-    cond = np.linalg.cond(v)
-    ok = np.isfinite(cond) & (cond <= max_cond)
-    v_safe = np.where(ok[..., None, None], v, np.eye(a.shape[-1]))
-    vinv = np.linalg.inv(v_safe)
-    qt = vinv @ q @ np.conj(np.swapaxes(vinv, -1, -2))
-    s = lam[..., :, None] + np.conj(lam[..., None, :])
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+    # Condition estimate ||V||_F ||V^-1||_F (>= cond_2(V)); a singular V (defective A)
+    # is replaced by the identity so that the batched inverse never fails.
+    try:
+        vinv = np.linalg.inv(v)
+        v_safe = v
+        regular = np.ones(a.shape[:-2], dtype=bool)
+    except np.linalg.LinAlgError:
+        regular = np.linalg.matrix_rank(v) == a.shape[-1]
+        v_safe = np.where(regular[..., None, None], v, np.eye(a.shape[-1]))
+        vinv = np.linalg.inv(v_safe)
+    with np.errstate(all="ignore"):
+        cond = np.linalg.norm(v_safe, axis=(-2, -1)) * np.linalg.norm(vinv, axis=(-2, -1))
+    ok = regular & np.isfinite(cond) & (cond <= max_cond)
+    with np.errstate(all="ignore"):
+        qt = vinv @ q @ np.conj(np.swapaxes(vinv, -1, -2))
+        s = lam[..., :, None] + np.conj(lam[..., None, :])
         if math.isinf(horizon):
             factor = -1.0 / s
         else:
             st = s * horizon
             small = np.abs(st) < 1e-8
             factor = np.where(small, horizon * (1 + st / 2), np.expm1(st) / s)
-    w = v_safe @ (qt * factor) @ np.conj(np.swapaxes(v_safe, -1, -2))
-    w_real = np.real(w)
-    w_real = 0.5 * (w_real + np.swapaxes(w_real, -1, -2))
+        w = v_safe @ (qt * factor) @ np.conj(np.swapaxes(v_safe, -1, -2))
+        w_real = np.real(w)
+        w_real = 0.5 * (w_real + np.swapaxes(w_real, -1, -2))
     ok &= np.all(np.isfinite(w_real), axis=(-1, -2))
-    return w_real, ok
+    return w_real, ok, lam
 
 
 def _gram_scipy(a: NDArray[np.float64], q: NDArray[np.float64], horizon: float) -> NDArray[Any]:
@@ -168,7 +204,9 @@ def controllability_gramian(
     options : mapping, optional
         ``method``: ``"eig"`` (vectorised diagonalisation, default; falls back per system to
         scipy when the eigenvector matrix is ill conditioned) or ``"scipy"``;
-        ``max_cond`` (1e8): the conditioning limit of the eigenvector matrix.
+        ``max_cond`` (1e8): the conditioning limit of the eigenvector matrix;
+        ``balance`` (True): exact power-of-2 diagonal balancing of ``A`` first
+        (Osborne's iteration, vectorised).
 
     Returns
     -------
@@ -189,27 +227,36 @@ def controllability_gramian(
         raise InputError(f"options['method'] must be 'eig' or 'scipy', got {opts['method']!r}")
     t = check_real("horizon", horizon, lo=0.0, lo_open=True, allow_inf=True)
     a, bb = _as_ab(sys, b)
+    batch = a.shape[:-2]
+    n = a.shape[-1]
+    # Exact diagonal balancing by powers of 2 (as LAPACK gebal): modal realisations have
+    # entries from 1 to omega^2 and their small Gramian eigenvalues b^2/(4 zeta omega^3)
+    # are lost without it (scipy's Bartels-Stewart even returns negative ones).
+    scl = _balance(a) if opts["balance"] else np.ones((*batch, n))
+    a_b = a / scl[..., :, None] * scl[..., None, :]
+    b_b = bb / scl[..., :, None]
+    q = b_b @ np.swapaxes(b_b, -1, -2)
+    lam: NDArray[Any]
+    if opts["method"] == "eig":
+        w, ok, lam = _gram_eig(a_b, q, t, float(opts["max_cond"]))
+    else:
+        w, ok, lam = np.zeros(a.shape), np.zeros(batch, dtype=bool), np.linalg.eigvals(a_b)
     if math.isinf(t):
-        re = np.max(np.real(np.linalg.eigvals(a)), axis=-1)
+        re = np.max(np.real(lam), axis=-1)
         if np.any(re >= 0):
             raise StabilityError(
                 "the infinite-horizon Gramian needs an asymptotically stable A "
                 f"(largest real part of a pole {float(np.max(re)):g} >= 0); "
                 "give a finite horizon"
             )
-    q = bb @ np.swapaxes(bb, -1, -2)
-    batch = a.shape[:-2]
-    if opts["method"] == "eig":
-        w, ok = _gram_eig(a, q, t, float(opts["max_cond"]))
-    else:
-        w, ok = np.zeros(a.shape), np.zeros(batch, dtype=bool)
     if not np.all(ok):
-        flat_a = a.reshape(-1, *a.shape[-2:])
-        flat_q = q.reshape(-1, *q.shape[-2:])
-        flat_w = w.reshape(-1, *w.shape[-2:]).copy()
+        flat_a = a_b.reshape(-1, n, n)
+        flat_q = q.reshape(-1, n, n)
+        flat_w = w.reshape(-1, n, n).copy()
         for i in np.flatnonzero(~ok.reshape(-1)):
             flat_w[i] = _gram_scipy(flat_a[i], flat_q[i], t)
         w = flat_w.reshape(w.shape)
+    w = w * scl[..., :, None] * scl[..., None, :]
     return readonly(np.array(w, dtype=float))
 
 
@@ -284,8 +331,10 @@ def controllability_index(gramian: ArrayLike) -> NDArray[np.float64]:
     Returns
     -------
     ndarray, shape (...)
-        The index; the geometric mean is computed through logarithms (no underflow) and is
-        0 when an eigenvalue is <= 0 (an uncontrollable direction).
+        The index, as ``trace(W) * det(W)^(1/n)`` (the same quantity); the determinant
+        through the log-determinant of the diagonally scaled matrix (no underflow, accurate
+        for graded Gramians); 0 when W is not positive definite (an uncontrollable
+        direction).
 
     References
     ----------
@@ -294,11 +343,22 @@ def controllability_index(gramian: ArrayLike) -> NDArray[np.float64]:
     w = np.asarray(check_array("gramian", gramian), dtype=float)
     if w.ndim < 2 or w.shape[-1] != w.shape[-2]:
         raise InputError(f"gramian must be square (..., n, n), got shape {w.shape}")
-    lam = np.linalg.eigvalsh(0.5 * (w + np.swapaxes(w, -1, -2)))
-    total = lam.sum(axis=-1)
-    pos = np.all(lam > 0, axis=-1)
+    # sum(lambda) = trace W and prod(lambda) = det W.  The determinant is taken on the
+    # diagonally scaled ("correlation") matrix C = S^-1 W S^-1, S = sqrt(diag W): modal
+    # Gramians are strongly graded (eigenvalues over 10+ decades) and an eigensolver's
+    # absolute error eps*||W|| would swamp the small eigenvalues, while C is well
+    # conditioned.
+    ws = 0.5 * (w + np.swapaxes(w, -1, -2))
+    d = np.diagonal(ws, axis1=-2, axis2=-1)
+    total = d.sum(axis=-1)
+    n = w.shape[-1]
+    pos = np.all(d > 0, axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        geo = np.where(pos, np.exp(np.mean(np.log(np.where(lam > 0, lam, 1.0)), axis=-1)), 0.0)
+        sd = np.sqrt(np.where(d > 0, d, 1.0))
+        c = ws / sd[..., :, None] / sd[..., None, :]
+        sign, logdet_c = np.linalg.slogdet(c)
+        logdet = np.sum(np.log(sd), axis=-1) * 2 + logdet_c
+        geo = np.where(pos & (sign > 0), np.exp(logdet / n), 0.0)
     return readonly(np.array(total * geo, dtype=float))
 
 

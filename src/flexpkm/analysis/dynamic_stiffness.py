@@ -290,20 +290,36 @@ def frf_direct(
         raise InputError(f"fe must be an FEModel, got {type(fe).__name__}")
     w = _omega(omega)
     P, labels = _selection(fe, point, rotations)
-    K = fe.K.tocsc().astype(complex)
-    M = fe.M.tocsc().astype(complex)
-    C = fe.C.tocsc().astype(complex)
+    K, M, C = fe.K.tocoo(), fe.M.tocoo(), fe.C.tocoo()
     if rayleigh is not None:
         if len(rayleigh) != 2 or min(rayleigh) < 0:
             raise InputError(f"rayleigh must be (alpha, beta) >= 0, got {rayleigh!r}")
-        C = C + float(rayleigh[0]) * M + float(rayleigh[1]) * K
+        C = (fe.C + float(rayleigh[0]) * fe.M + float(rayleigh[1]) * fe.K).tocoo()
+    # one sparsity pattern for K - w^2 M + i w C, built once; per frequency only its data
+    n = fe.n_dof
+    rows = np.concatenate([K.row, M.row, C.row]).astype(np.int64)
+    cols = np.concatenate([K.col, M.col, C.col]).astype(np.int64)
+    key = cols.astype(np.int64) * n + rows
+    uniq, pos = np.unique(key, return_inverse=True)
+    nk, nm = K.nnz, M.nnz
+    kd = np.bincount(pos[:nk], weights=K.data, minlength=uniq.size)
+    md = np.bincount(pos[nk : nk + nm], weights=M.data, minlength=uniq.size)
+    cd = np.bincount(pos[nk + nm :], weights=C.data, minlength=uniq.size)
+    indices = (uniq % n).astype(np.int32)
+    indptr = np.searchsorted(uniq // n, np.arange(n + 1)).astype(np.int32)
     rhs = P.T.toarray().astype(complex)
     Pd = P.toarray()
     H = np.empty((len(labels), len(labels), w.size), dtype=complex)
     for k, wk in enumerate(w):
-        A = (K - wk**2 * M + 1j * wk * C).tocsc()
+        data = kd - wk**2 * md + 1j * wk * cd
+        A = sp.csc_matrix((data, indices, indptr), shape=(n, n))
         try:
-            lu = spla.splu(A)
+            lu = spla.splu(
+                A,
+                permc_spec="MMD_AT_PLUS_A",
+                diag_pivot_thresh=0.1,
+                options={"SymmetricMode": True},
+            )
             X = lu.solve(rhs)
         except RuntimeError:
             raise InputError(

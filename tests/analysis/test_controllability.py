@@ -285,3 +285,18 @@ def test_parameter_map_sweep() -> None:
 
     with pytest.raises(ModelFileError, match="pzt.3"):
         controllability_sweep("smartlink", [1.0], parameter="pzt.3.center", values=[0.16])
+
+
+def test_index_accurate_for_graded_gramian() -> None:
+    # W = D C D with C well conditioned and D graded over 12 decades (like modal
+    # Gramians): det W = det(C) prod(d)^2 in closed form; an eigensolver would lose the
+    # small eigenvalues (absolute error eps * ||W||).
+    rng = np.random.default_rng(8)
+    n = 8
+    g = rng.standard_normal((n, n))
+    c = g @ g.T + n * np.eye(n)
+    c = c / np.sqrt(np.outer(np.diag(c), np.diag(c)))
+    d = np.logspace(-12, 0, n)
+    w = c * np.outer(d, d)
+    expected = np.trace(w) * np.exp((np.linalg.slogdet(c)[1] + 2 * np.log(d).sum()) / n)
+    assert float(controllability_index(w)) == pytest.approx(expected, rel=1e-12)

@@ -29,10 +29,16 @@ Array = NDArray[np.float64]
 
 def rot_axis(axis: Array, angle: float) -> Array:
     """Rotation matrix about the unit vector ``axis`` by ``angle`` [rad] (Rodrigues)."""
-    x, y, z = axis
+    x, y, z = (float(v) for v in axis)
     c, s = math.cos(angle), math.sin(angle)
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    out: Array = np.eye(3) + s * k + (1.0 - c) * (k @ k)
+    t = 1.0 - c
+    out: Array = np.array(
+        [
+            [c + t * x * x, t * x * y - s * z, t * x * z + s * y],
+            [t * x * y + s * z, c + t * y * y, t * y * z - s * x],
+            [t * x * z - s * y, t * y * z + s * x, c + t * z * z],
+        ]
+    )
     return out
 
 
@@ -40,6 +46,13 @@ def rot_z(angle: float) -> Array:
     """Rotation about the z-axis by ``angle`` [rad]."""
     c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _cross(a: Array, b: Array) -> Array:
+    """Cross product of two 3-vectors (much faster than ``np.cross`` for single vectors)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def _unit(name: str, v: Any) -> Array:
@@ -178,5 +191,5 @@ class Chain:
         points, axes, tip = self.frames(q)
         J = np.empty((3, self.n_joints))
         for k, (j, pk, ak) in enumerate(zip(self.joints, points, axes, strict=True)):
-            J[:, k] = np.cross(ak, tip - pk) if j.kind == "R" else ak
+            J[:, k] = _cross(ak, tip - pk) if j.kind == "R" else ak
         return tip, J

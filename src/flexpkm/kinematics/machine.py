@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from flexpkm._validation import check_options, readonly
 from flexpkm.errors import ConfigurationError, ConvergenceError, InputError
-from flexpkm.kinematics.chain import Chain, rot_z
+from flexpkm.kinematics.chain import Chain, _cross, rot_z
 
 Array = NDArray[np.float64]
 
@@ -108,6 +108,7 @@ class ParallelMachine:
     independent: tuple[str, ...] = POSE_NAMES
     redundant: tuple[str, ...] = ()
     _actuated_index: tuple[tuple[int, ...], ...] = field(default=(), repr=False)
+    _pprs: tuple[bool, ...] = field(default=(), repr=False)
 
     def __post_init__(self) -> None:
         n = len(self.chains)
@@ -126,6 +127,7 @@ class ParallelMachine:
                 raise InputError(f"pose coordinate must be one of {POSE_NAMES}, got {name!r}")
         idx = tuple(tuple(k for k, j in enumerate(ch.joints) if j.actuated) for ch in self.chains)
         object.__setattr__(self, "_actuated_index", idx)
+        object.__setattr__(self, "_pprs", tuple(_is_pprs(ch) for ch in self.chains))
 
     @property
     def n_chains(self) -> int:
@@ -348,7 +350,7 @@ def inverse_kinematics(
     targets = machine.platform_joint_positions(x)
     joints = []
     for i, ch in enumerate(machine.chains):
-        if _is_pprs(ch):
+        if machine._pprs[i]:
             q = _ik_pprs(ch, targets[:, i], machine.branch[i])
         else:
             q = _ik_newton(ch, targets[:, i], _seed(ch), opts["tol"], opts["max_iter"])
@@ -404,7 +406,7 @@ def _platform_point_jacobian(x: Array, s: Array) -> Array:
     G = np.zeros((3, 6))
     G[:, :3] = np.eye(3)
     for k, w in enumerate(_rotation_derivatives(x[3], x[4], x[5])):
-        G[:, 3 + k] = np.cross(w, Rs)
+        G[:, 3 + k] = _cross(w, Rs)
     return G
 
 

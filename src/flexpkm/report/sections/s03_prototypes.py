@@ -1,0 +1,173 @@
+"""Report section: tool-tip FRFs of prototypes II and III in the thesis configurations.
+
+References
+----------
+Thesis ch. 3.2–3.3: Tables 3.1–3.3, Figs 3.8–3.16.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from flexpkm.report import ReportContext, Section, table_html
+
+ORDER = 30
+TITLE = "Configuration-dependent dynamic stiffness of prototypes II and III"
+
+#: Thesis Table 3.3 [T]: dominant mode frequency of prototype II per configuration [Hz].
+THESIS_TABLE_3_3 = {"Home": 104.9, "AA": 130.3, "BB": 100.1, "CC": 102.3}
+#: Thesis Fig. 3.15 [T]: first two modes of prototype III at Home [Hz].
+THESIS_P3_HOME = (85.0, 157.0)
+
+
+def _frf_figure(study, pairs, path, title):  # type: ignore[no-untyped-def]
+    from flexpkm.plotting import new_figure, save_figure
+
+    fig, axes = new_figure(1, len(pairs), size=(5.0 * len(pairs), 4.2))
+    axes = np.atleast_1d(axes)
+    for ax, (i, j) in zip(axes, pairs, strict=True):
+        top = 0.0
+        for name, frf in zip(study.configurations, study.frfs, strict=True):
+            mag = np.abs(frf.H[i, j])
+            top = max(top, float(mag.max()))
+            ax.semilogy(frf.freq_hz, mag, label=name, lw=1.0)
+        ax.set_ylim(top * 1e-5, top * 2.0)  # five decades: symmetric cross terms vanish
+        lab = "xyz"[i] + "xyz"[j]
+        ax.set_title(f"{title}: |H_{lab}|")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("receptance [m/N]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize="x-small", ncol=2)
+    save_figure(fig, path)
+
+
+def _peak_figure(study, path):  # type: ignore[no-untyped-def]
+    from flexpkm.plotting import new_figure, save_figure
+
+    fig, ax = new_figure(size=(8.0, 4.0))
+    n = len(study.configurations)
+    x = np.arange(n)
+    rel = study.peak_amplitude / study.peak_amplitude[:, :1]
+    for d in range(3):
+        ax.bar(x + (d - 1) * 0.27, rel[d], width=0.27, label=f"peak |H_{'xyz'[d] * 2}|")
+    ax.set_xticks(x, study.configurations)
+    ax.set_ylabel("peak amplitude / Home")
+    ax.set_title("prototype III: FRF peak amplitude per configuration (Fig. 3.16 style)")
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.legend()
+    save_figure(fig, path)
+
+
+def build(ctx: ReportContext) -> Section:
+    """FRFs, dominant modes (Table 3.3 style) and peak variation (Fig. 3.16 style)."""
+    from scipy.stats import spearmanr
+
+    from flexpkm.analysis.shape_accuracy import configuration_frfs
+    from flexpkm.models import load_model
+
+    n_f = 300 if ctx.quick else 1000
+    omega = 2.0 * np.pi * np.linspace(1.0, 1000.0, n_f)
+    p2 = configuration_frfs(load_model("prototype2"), None, omega)
+    m3 = load_model("prototype3")
+    names3 = ("Home", "AA", "BB", "CC") if ctx.quick else None
+    p3 = configuration_frfs(m3, names3, omega)
+    figs = ("s03_p2_frf.png", "s03_p3_frf.png", "s03_p3_peaks.png")
+    _frf_figure(p2, [(0, 0), (0, 1), (0, 2)], ctx.figure_path(figs[0]), "prototype II")
+    _frf_figure(p3, [(0, 0), (2, 2)], ctx.figure_path(figs[1]), "prototype III")
+    _peak_figure(p3, ctx.figure_path(figs[2]))
+
+    rows2 = []
+    for k, name in enumerate(p2.configurations):
+        rows2.append(
+            [
+                name,
+                THESIS_TABLE_3_3.get(name, float("nan")),
+                float(p2.dominant_hz[k]),
+                p2.dominant_direction[k],
+                float(p2.first_mode_hz[k]),
+                *(float(v) for v in p2.peak_amplitude[:, k]),
+            ]
+        )
+    common = [c for c in p2.configurations if c in THESIS_TABLE_3_3]
+    rho = float(
+        spearmanr(
+            [THESIS_TABLE_3_3[c] for c in common],
+            [float(p2.dominant_hz[p2.configurations.index(c)]) for c in common],
+        )[0]
+    )
+
+    def distinct(f: np.ndarray) -> np.ndarray:
+        """Natural frequencies with repeated (symmetry) pairs merged."""
+        keep = np.concatenate([[True], np.diff(f) > 1e-4 * f[1:]])
+        out: np.ndarray = np.asarray(f)[keep]
+        return out
+
+    rows3 = [
+        [
+            name,
+            float(p3.first_mode_hz[k]),
+            float(distinct(p3.frfs[k].modes_hz)[1]),
+            float(p3.dominant_hz[k]),
+            p3.dominant_direction[k],
+            *(float(v) for v in p3.peak_amplitude[:, k]),
+        ]
+        for k, name in enumerate(p3.configurations)
+    ]
+    h3 = distinct(p3.frfs[0].modes_hz)[:2]
+    zeta = m3.damping.zeta if isinstance(m3.damping.zeta, float) else m3.damping.zeta[0]
+    ratio = p3.peak_amplitude.max(axis=1) / p3.peak_amplitude.min(axis=1)
+    head2 = [
+        "configuration",
+        "thesis Table 3.3 [Hz]",
+        "flexpkm dominant peak [Hz]",
+        "direction",
+        "first mode [Hz]",
+        "peak |Hxx| [m/N]",
+        "peak |Hyy| [m/N]",
+        "peak |Hzz| [m/N]",
+    ]
+    head3 = [
+        "configuration",
+        "mode 1 [Hz]",
+        "next distinct mode [Hz]",
+        "dominant peak [Hz]",
+        "direction",
+        "peak |Hxx| [m/N]",
+        "peak |Hyy| [m/N]",
+        "peak |Hzz| [m/N]",
+    ]
+    body = f"""
+<p>Frame models of prototypes II and III (model files <code>prototype2</code>,
+<code>prototype3</code>: every dimension is an [E] estimate — the thesis defers them to a
+master's thesis we do not have) in the thesis configurations of Tables 3.1 and 3.2 (minus signs
+lost in the extraction reconstructed, [E]). Cartesian receptance at the tool tip by modal
+superposition (eq. 3.2, 30 modes, modal damping from the model file) over 0–1000 Hz
+(<code>flexpkm.analysis.shape_accuracy.configuration_frfs</code>).</p>
+<img src="{figs[0]}" alt="prototype II FRFs">
+<h3>Prototype II: dominant mode per configuration (Table 3.3 style)</h3>
+{table_html(head2, rows2)}
+<p>Rank correlation (Spearman) between the thesis's and our dominant frequencies over the four
+configurations: {rho:+.2f}. Prototype II's posts are adjusted radially so that the platform
+stays level (our reading of "the radial position of the posts can be adjusted"), and θ<sub>i</sub>
+is read as a swivel of each post about its own axis, because with rails about the base centre
+configuration AA cannot be assembled at all. The thesis attributes the dominant modes to post
+and column bending (Fig. 3.11); in our model link bending shares them, and our Home is softer
+than the thesis's 104.9 Hz. The configuration dependence is strong in both.</p>
+<img src="{figs[1]}" alt="prototype III FRFs">
+<h3>Prototype III: modes and peaks per configuration</h3>
+{table_html(head3, rows3)}
+<p>Home: first two distinct modes {h3[0]:.1f} Hz (a symmetric pair: platform translation on
+the links' out-of-plane bending) and {h3[1]:.1f} Hz (platform yaw) (thesis Fig. 3.15: 85 Hz and
+157 Hz; the platform + spindle mass is the [E] value chosen to put the first mode near 85 Hz, so
+only the second is a prediction). Across the configurations the peak amplitudes vary by a
+factor of {ratio[0]:.1f} (x), {ratio[1]:.1f} (y) and {ratio[2]:.1f} (z) — the configuration
+dependence the thesis reports in Figs 3.13–3.16; our absolute levels follow from the [E]
+dimensions and a modal damping of {zeta:.3f} ([E]), not from the thesis's contact
+models, so only the relative trends are comparable (as the thesis itself argues for its
+simplified FE model).</p>
+<img src="{figs[2]}" alt="Fig. 3.16 style">
+"""
+    return Section(TITLE, body, figs)
+
+
+__all__ = ["ORDER", "THESIS_P3_HOME", "THESIS_TABLE_3_3", "TITLE", "build"]

@@ -179,3 +179,15 @@ def test_bad_inputs() -> None:
         shape_modes("nope", UNIT, 1.0)
     with pytest.raises(InputError, match="EI"):
         LinkProperties(1.0, float("nan"), 1.0)
+
+
+@settings(max_examples=40)
+@given(st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=1, max_size=4))
+def test_mass_ratio_validation_fuzz(values: list[float]) -> None:
+    if all(math.isfinite(v) and 0 <= v <= 1e12 for v in values):
+        sw = shape_sweep("fixed-mass", values, 1)
+        assert sw.beta_l.shape == (len(values), 1)
+        assert np.all(sw.beta_l > 0)
+    else:
+        with pytest.raises(InputError, match="mass_ratios"):
+            shape_sweep("fixed-mass", values, 1)

@@ -58,6 +58,9 @@ if TYPE_CHECKING:  # pragma: no cover
 
 Array = NDArray[np.float64]
 
+#: Largest mass ratio accepted by :func:`shape_sweep` (the r -> inf limit is the locked end).
+MAX_RATIO = 1e12
+
 
 @dataclass(frozen=True)
 class LinkProperties:
@@ -382,13 +385,11 @@ def _illinois(
     fa = _char(left, a, r, j, kind)
     fb = _char(left, b, r, j, kind)
     root = np.where(fa == 0.0, a, np.where(fb == 0.0, b, np.nan))
+    # No sign change: the root sits on a bracket end to rounding (r -> 0 or r -> inf);
+    # take that end — the Wittrick–Williams check afterwards confirms or rejects it.
+    same = np.isnan(root) & (np.sign(fa) == np.sign(fb))
+    root = np.where(same, np.where(np.abs(fa) < np.abs(fb), a, b), root)
     active = np.isnan(root)
-    if np.any(active & (fa * fb > 0)):
-        bad = np.flatnonzero(active & (fa * fb > 0))[0]
-        raise RootCountError(
-            f"no sign change of the characteristic determinant in [{a[bad]}, {b[bad]}] "
-            f"(mass ratio {r[bad]})"
-        )
     a, b, fa, fb, rr = a.copy(), b.copy(), fa.copy(), fb.copy(), r
     idx = np.flatnonzero(active)
     a, b, fa, fb, rr = a[idx], b[idx], fa[idx], fb[idx], rr[idx]
@@ -400,10 +401,14 @@ def _illinois(
         lo, hi = np.minimum(a, b), np.maximum(a, b)
         bad = ~((c > lo) & (c < hi))
         c = np.where(bad, 0.5 * (a + b), c)
+        # wide brackets (the determinant may span hundreds of decades for extreme r):
+        # bisect geometrically until the ends are within a factor 2
+        wide = hi > 2.0 * lo
+        c = np.where(wide, np.sqrt(lo * hi), c)
         fc = _char(left, c, rr, j, kind)
         # Illinois: replace the end with the sign of fc; halve the value at the other end
         # if it was kept twice in a row
-        on_b = fc * fb > 0
+        on_b = np.sign(fc) == np.sign(fb)
         fa = np.where(on_b & (side == -1), 0.5 * fa, fa)
         fb = np.where(~on_b & (side == 1), 0.5 * fb, fb)
         b = np.where(on_b, c, b)
@@ -450,7 +455,7 @@ def shape_sweep(
     name : str
         Family name.
     mass_ratios : array_like, shape (n_r,)
-        r values [-], finite and >= 0.
+        r values [-], finite, >= 0 and <= ``MAX_RATIO`` (1e12).
     n_modes : int
         Number of flexible modes.
     rotary_inertia_ratio : float
@@ -473,6 +478,11 @@ def shape_sweep(
     r = np.atleast_1d(check_array("mass_ratios", mass_ratios, lo=0.0)).astype(float)
     if r.ndim != 1:
         raise InputError(f"mass_ratios must be one-dimensional, got shape {r.shape}")
+    if np.any(r > MAX_RATIO):
+        raise InputError(
+            f"mass_ratios must be <= {MAX_RATIO:g} (beyond, the platform end is locked: use "
+            f"the -pinned family), got {float(r.max())!r}"
+        )
     n_modes = check_int("n_modes", n_modes, lo=1, hi=200)
     j = check_nonnegative("rotary_inertia_ratio", rotary_inertia_ratio)
     unit = _unit_link()
@@ -499,7 +509,11 @@ def shape_sweep(
     nz = np.flatnonzero(r != 0.0)
     if nz.size:
         rr = np.repeat(r[nz], n_modes)
-        aa = np.tile(np.where(a_k == 0.0, 1e-12 * b_k, a_k), nz.size)
+        # lower end: the r -> inf limit; for a first mode with no such limit (a = 0) a
+        # tenth of Dunkerley's bound lam^4 >= 1 / (1/b^4 + r/3)
+        a_rep = np.tile(a_k, nz.size)
+        dunk = 0.1 * (1.0 / (1.0 / np.tile(b_k, nz.size) ** 4 + rr / 3.0)) ** 0.25
+        aa = np.where(a_rep == 0.0, dunk, a_rep)
         bb = np.tile(b_k, nz.size)
         kk = np.tile(k_tot, nz.size)
         roots = np.empty(rr.size)

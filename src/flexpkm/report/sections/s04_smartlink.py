@@ -134,6 +134,44 @@ def build(ctx: ReportContext) -> Section:
         "position. All residues fall from 1x to 4x as in Table 5.1.</p>"
     )
 
+    # --- sensitivity of the residues to the lost pair position ------------------------
+    centres = [0.025, 0.035, 0.0405] if ctx.quick else [0.0205, 0.025, 0.03, 0.035, 0.0405]
+    rows = []
+    for c in centres:
+        m_c = load_model(mdl, [f"pzt.1.center={c!r}"])
+        pc = collocated_plant_data(m_c, [1.0, 4.0], pair=1)
+        gain = TABLE_5_1[1.0][1][0] / float(pc.residues[0, 0])
+        ratio = [gain * float(pc.residues[k, r]) / TABLE_5_1[s][1][r] for k, s in
+                 enumerate((1.0, 4.0)) for r in range(3)]  # fmt: skip
+        err = max(abs(float(pc.omega[k, r]) / TABLE_5_1[s][0][r] - 1) for k, s in
+                  enumerate((1.0, 4.0)) for r in range(3))  # fmt: skip
+        rows.append([f"{c * 1e3:g}", f"{100 * err:.1f} %", *[f"{v:.2f}" for v in ratio]])
+    parts.append(
+        "<p>How sensitive the residues are to the lost position of pair 1 (gain refitted "
+        "to F1 at 1x for each centre; model/Table 5.1):</p>"
+    )
+    parts.append(
+        table_html(
+            [
+                "pzt.1.center [mm]",
+                "max freq. error",
+                "F1 1x",
+                "F2 1x",
+                "F3 1x",
+                "F1 4x",
+                "F2 4x",
+                "F3 4x",
+            ],
+            rows,
+        )
+    )
+    parts.append(
+        "<p>Moving pair 1 by a few mm changes F2 and F3 by large factors (F2 at 1x from "
+        "0.5 to 4.7 times Table 5.1 over 20 mm; F3 through zero: their slope differences "
+        "over the pair change sign nearby) while F1 at 4x stays within 10 %: "
+        "Table 5.1's F2 and F3 cannot constrain the model without the real layout.</p>"
+    )
+
     # --- plant ranges -----------------------------------------------------------------
     scales = np.linspace(1.0, 4.0, 4 if ctx.quick else 31)
     fam = collocated_plant_data(mdl, scales, pair=1)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import numpy as np
 import pytest
@@ -410,3 +411,63 @@ def test_other_base_conditions_and_no_tip() -> None:
         smartlink("smartlink", n_modes=0)
     with pytest.raises(ModelFileError, match="kind"):
         smartlink("mmt")
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    centers=st.lists(st.floats(-0.05, 0.25), min_size=3, max_size=3),
+    lengths=st.lists(st.floats(-0.01, 0.08), min_size=3, max_size=3),
+)
+def test_property_layout_valid_or_named_error(centers: list[float], lengths: list[float]) -> None:
+    """Any layout either loads (pairs on the beam, no overlap) or raises one
+    ModelFileError naming a pair (``pzt.<i>``)."""
+    ov = [f"pzt.{i + 1}.center={c!r}" for i, c in enumerate(centers)]
+    ov += [f"pzt.{i + 1}.length={v!r}" for i, v in enumerate(lengths)]
+    try:
+        mdl = load_model("smartlink", ov)
+    except ModelFileError as exc:
+        assert "pzt." in str(exc)
+        return
+    spans = sorted((p.center - p.length / 2, p.center + p.length / 2) for p in mdl.pzt)
+    assert spans[0][0] >= -1e-12 and spans[-1][1] <= mdl.beam.length + 1e-12
+    assert all(b[0] >= a[1] - 1e-12 for a, b in itertools.pairwise(spans))
+    assert all(p.sensor_length <= p.length + 1e-12 for p in mdl.pzt)
+
+
+@settings(max_examples=10, deadline=None)
+@given(
+    gaps=st.lists(st.floats(0.0, 1.0), min_size=4, max_size=4),
+    lengths=st.lists(st.floats(0.2, 1.0), min_size=3, max_size=3),
+)
+def test_property_valid_layouts_build_2n_plus_1_beams(
+    gaps: list[float], lengths: list[float]
+) -> None:
+    """Layouts built to fit (gaps >= 0) load, give 2N+1 segments minus zero gaps, keep
+    the total length and mass, and solve with a consistent root count."""
+    length = 0.162
+    total = sum(gaps) + sum(lengths)
+    g = [x / total * length for x in gaps]
+    ls = [x / total * length for x in lengths]
+    ov, x = [], 0.0
+    for i in range(3):
+        x += g[i]
+        ov += [f"pzt.{i + 1}.center={x + ls[i] / 2!r}", f"pzt.{i + 1}.length={ls[i]!r}"]
+        ov += [f"pzt.{i + 1}.sensor_length={min(0.01, ls[i])!r}"]
+        x += ls[i]
+    mdl = load_model("smartlink", ov)
+    beam = smartlink_beam(mdl, merge=False)
+    tol = 1e-12 * length
+    assert len(beam.segments) == 3 + sum(gi > tol for gi in g)
+    assert sum(s.length for s in beam.segments) == pytest.approx(length, rel=1e-12)
+    m_expected = sum(
+        laminate_section(
+            beam_youngs_modulus=70e9, beam_density=2700.0, beam_width=0.0207,
+            beam_thickness=0.002, pzt_youngs_modulus=62e9, pzt_density=7800.0,
+            pzt_width=0.0207, pzt_thickness=0.000267,
+        )[1] * li for li in ls
+    ) + 2700.0 * 0.0207 * 0.002 * sum(g)  # fmt: skip
+    assert sum(s.mass_per_length * s.length for s in beam.segments) == pytest.approx(
+        m_expected, rel=1e-9
+    )
+    link = smartlink(mdl, n_modes=3)
+    assert np.all(np.diff(link.omega) > 0)

@@ -102,6 +102,7 @@ def test_frf_direct_and_frame() -> None:
         (("modes", "--model", "prototype3", "--pose", "0,0,0.2"), "--pose needs 6 values"),
         (("modes", "--model", "prototype3", "--pose", "0,0,0.9,0,0,0"), "unreachable"),
         (("modes", "--model", "prototype3", "--config", "ZZ"), "unknown configuration"),
+        (("modes", "--model", "mmt", "--pose", "-0.0225,0,0.135"), "singular"),
         (
             ("modes", "--model", "prototype3", "--config", "AA", "--pose", "0,0,0.3,0,0,0"),
             "at most one",

@@ -10,6 +10,7 @@ recomputed from the returned fields.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -100,3 +101,17 @@ def test_configuration_frfs_peaks() -> None:
     assert res.to_dict()["dominant_direction"] == list(res.dominant_direction)
     with pytest.raises(InputError, match="no configurations"):
         configuration_frfs(model, [])
+
+
+@pytest.mark.slow
+def test_report_sections_quick(tmp_path: Path) -> None:
+    from flexpkm.report import ReportContext
+    from flexpkm.report.sections import s02_fe_accuracy, s03_prototypes
+
+    ctx = ReportContext(out_dir=tmp_path, quick=True)
+    s2 = s02_fe_accuracy.build(ctx)
+    assert "Table 2.3" in s2.body_html and "14.9" in s2.body_html
+    s3 = s03_prototypes.build(ctx)
+    assert "104.9" in s3.body_html and "157 Hz" in s3.body_html
+    for name in (*s2.figures, *s3.figures):
+        assert (tmp_path / name).stat().st_size > 1000

@@ -65,12 +65,12 @@ def build(ctx: ReportContext) -> Section:
     from flexpkm.analysis.shape_accuracy import configuration_frfs
     from flexpkm.models import load_model
 
-    n_f = 300 if ctx.quick else 1000
+    n_f = 200 if ctx.quick else 1000
     omega = 2.0 * np.pi * np.linspace(1.0, 1000.0, n_f)
-    p2 = configuration_frfs(load_model("prototype2"), None, omega)
+    quick_names = ("Home", "AA") if ctx.quick else None
+    p2 = configuration_frfs(load_model("prototype2"), quick_names, omega)
     m3 = load_model("prototype3")
-    names3 = ("Home", "AA", "BB", "CC") if ctx.quick else None
-    p3 = configuration_frfs(m3, names3, omega)
+    p3 = configuration_frfs(m3, quick_names, omega)
     figs = ("s03_p2_frf.png", "s03_p3_frf.png", "s03_p3_peaks.png")
     _frf_figure(p2, [(0, 0), (0, 1), (0, 2)], ctx.figure_path(figs[0]), "prototype II")
     _frf_figure(p3, [(0, 0), (2, 2)], ctx.figure_path(figs[1]), "prototype III")

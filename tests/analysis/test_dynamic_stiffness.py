@@ -163,3 +163,50 @@ def test_bad_frequency_input() -> None:
     with pytest.raises(TypeError, match="unexpected keyword"):
         frf_modal(modes, [1.0], point="tip", zeta=0.1)
     assert isinstance(frf_modal(modes, [1.0], point="tip"), FRFResult)
+
+
+def test_systems_interop_matches_frf_functions() -> None:
+    """FEModel.to_system (direct, with the joint dashpots) and ModalResult.to_system
+    (modal) give the same receptance as frf_direct / frf_modal."""
+    frame = random_frame(11, springs=True)
+    fe = assemble(frame)
+    modes = modal_analysis(fe, 10)
+    w = np.linspace(0.2, 3.0, 7) * modes.omega[0]
+    H2 = fe.to_system("tcp").frf(w)
+    np.testing.assert_allclose(
+        H2[:6, :6], frf_direct(fe, w, rotations=True).H, rtol=1e-9, atol=1e-12 * np.abs(H2).max()
+    )
+    Hm = modes.to_system("tcp").frf(w)
+    np.testing.assert_allclose(
+        Hm, frf_modal(modes, w, rotations=True).H, rtol=1e-9, atol=1e-12 * np.abs(Hm).max()
+    )
+
+
+def test_joint_dashpot_modal_share_tracks_direct_solution() -> None:
+    """Light dashpots on a jointed member: the diagonal modal approximation
+    zeta_r += phi_rᵀ C phi_r / (2 omega_r) reproduces the direct FRF peaks closely."""
+    X = np.array([[0.0, 0.3, 0.3, 0.6], [0.0] * 4, [0.0] * 4])
+    from flexpkm.fem import Element, Joint, circular_tube
+    from tests.fem._helpers import STEEL
+
+    tube = circular_tube(0.02, 0.016)
+    frame = Frame(
+        X,
+        elements=(Element((0, 1), tube, STEEL), Element((2, 3), tube, STEEL)),
+        joints=(Joint(1, 2, "spherical", stiffness=2e3, damping=0.2),),
+        supports=(Support(0),),
+        outputs=(OutputPoint("tcp", 3),),
+        zeta=0.0,
+    )
+    fe = assemble(frame)
+    modes = modal_analysis(fe, fe.n_dof)
+    assert np.all(modes.zeta_discrete >= 0) and modes.zeta_discrete.max() > 1e-3
+    np.testing.assert_allclose(modes.zeta, modes.zeta_discrete)
+    w = modes.omega[0] * np.linspace(0.8, 1.2, 401)
+    hd = np.abs(frf_direct(fe, w).H[1, 1])
+    hm = np.abs(frf_modal(modes, w).H[1, 1])
+    assert hm.max() == pytest.approx(hd.max(), rel=2e-2)
+    assert w[np.argmax(hm)] == pytest.approx(w[np.argmax(hd)], rel=2e-3)
+    # switched off, the modal model is undamped and its peak far higher
+    plain = modal_analysis(fe, fe.n_dof, options={"discrete_damping": False})
+    assert np.all(plain.zeta == 0.0)

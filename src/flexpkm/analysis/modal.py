@@ -16,9 +16,9 @@ sequence check) and 11.6 (subspace/Lanczos with shifting).  Thesis ch. 3.1, eq. 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.linalg as sla
@@ -30,6 +30,9 @@ from flexpkm._validation import check_array, check_int, check_no_kwargs, check_o
 from flexpkm.errors import ConvergenceError, InputError, RootCountError
 from flexpkm.fem.assembly import FEModel
 
+if TYPE_CHECKING:  # pragma: no cover
+    from flexpkm.systems import ModalSystem
+
 __all__ = ["ModalResult", "mac", "modal_analysis", "sturm_count"]
 
 Array = NDArray[np.float64]
@@ -40,6 +43,7 @@ _OPTIONS: dict[str, Any] = {
     "sturm": "auto",  # "sparse" (LU inertia), "dense" (scipy.linalg.ldl), "auto"
     "dense_below": 300,  # use dense eigh for models with fewer dofs (exact, fast)
     "tol": 0.0,  # eigsh tolerance (0 = machine precision)
+    "discrete_damping": True,  # add diag(Phi^T C Phi) / (2 omega) of joint/support dashpots
 }
 
 
@@ -154,6 +158,10 @@ class ModalResult:
         Whether the Sturm count confirmed that no mode below the highest was missed.
     fe : FEModel
         The model.
+    zeta_discrete : ndarray (n_modes,)
+        Part of ``zeta`` from the discrete joint/support dashpots,
+        ``phi_rᵀ C phi_r / (2 omega_r)`` (the diagonal, proportional-damping approximation;
+        off-diagonal modal coupling by non-proportional dashpots is neglected).
     """
 
     omega: Array
@@ -167,6 +175,7 @@ class ModalResult:
     direction: Array
     sturm_checked: bool
     fe: FEModel
+    zeta_discrete: Array | None = None
 
     @property
     def n_modes(self) -> int:
@@ -200,7 +209,30 @@ class ModalResult:
         """A copy with other modal damping (ratios or Rayleigh ``(alpha, beta)``)."""
         from dataclasses import replace
 
-        return replace(self, zeta=_damping(self.omega, zeta, rayleigh, self.fe.zeta))
+        base = _damping(self.omega, zeta, rayleigh, self.fe.zeta)
+        if self.zeta_discrete is not None:
+            base = readonly(np.asarray(base) + self.zeta_discrete)
+        return replace(self, zeta=base)
+
+    def to_system(
+        self, inputs: Sequence[str] | str = "tcp", outputs: Sequence[str] | str | None = None
+    ) -> ModalSystem:
+        """A :class:`flexpkm.systems.ModalSystem` of the flexible modes (rigid modes are
+        not included) with forces at ``inputs`` and displacements at ``outputs``
+        (output-point names; default collocated)."""
+        import scipy.sparse as sp_
+
+        from flexpkm.systems import ModalSystem
+
+        ins = [inputs] if isinstance(inputs, str) else list(inputs)
+        outs = ins if outputs is None else ([outputs] if isinstance(outputs, str) else outputs)
+        if not ins or not outs:
+            raise InputError("inputs and outputs must name at least one output point")
+        B = sp_.vstack([self.fe.point_matrix(n) for n in ins]).T.toarray()
+        Cp = sp_.vstack([self.fe.point_matrix(n) for n in outs]).toarray()
+        return ModalSystem.from_modes(
+            self.omega, self.zeta, self.shapes, B, Cp, name=self.fe.frame.name
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (what ``flexpkm modes --json`` prints)."""
@@ -278,7 +310,8 @@ def modal_analysis(
         modes near 1e-15 of it, and for steel members of a few cm the threshold is
         ~0.1 Hz), ``sturm``
         (``"auto"``/``"sparse"``/``"dense"``), ``dense_below`` (dense ``eigh`` below this many
-        dofs, 300), ``tol`` (``eigsh`` tolerance).
+        dofs, 300), ``tol`` (``eigsh`` tolerance), ``discrete_damping`` (True: add the
+        modal share ``phi_rᵀ C phi_r / (2 omega_r)`` of joint and support dashpots).
 
     Returns
     -------
@@ -367,6 +400,12 @@ def modal_analysis(
         flex_vec = flex_vec * sgn[None, :]
     omega = np.sqrt(flex_lam)
     z = _damping(omega, zeta, rayleigh, fe.zeta)
+    z_disc = np.zeros(omega.size)
+    if fe.has_damping and opts["discrete_damping"] and omega.size:
+        cc = np.einsum("ij,ij->j", flex_vec, np.asarray(fe.C @ flex_vec))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            z_disc = np.where(omega > 0, cc / (2.0 * np.where(omega > 0, omega, 1.0)), 0.0)
+        z = readonly(np.asarray(z) + z_disc)
     se, ke, dr = _energies(fe, flex_vec, flex_lam)
     return ModalResult(
         omega=readonly(omega.copy()),
@@ -380,6 +419,7 @@ def modal_analysis(
         direction=dr,
         sturm_checked=bool(checked),
         fe=fe,
+        zeta_discrete=readonly(z_disc),
     )
 
 

@@ -79,9 +79,10 @@ def _dof_list(name: str, value: str | Sequence[str]) -> tuple[str, ...]:
 
 
 def _per_dof(
-    name: str, value: float | Mapping[Any, float] | None, dofs: tuple[str, ...]
+    name: str, value: float | Mapping[Any, float] | Sequence[float] | None, dofs: tuple[str, ...]
 ) -> tuple[float, ...] | None:
-    """Stiffness/damping per dof: scalar for all, mapping by dof name, or None."""
+    """Stiffness/damping per dof: scalar for all, mapping by dof name, a sequence with one
+    value per dof (the normalised form, so ``dataclasses.replace`` works), or None."""
     if value is None:
         return None
     if isinstance(value, Mapping):
@@ -92,6 +93,14 @@ def _per_dof(
                 f"(released: {', '.join(dofs) or 'none'})"
             )
         return tuple(check_nonnegative(f"{name}[{d}]", value.get(d, 0.0)) for d in dofs)
+    if isinstance(value, (tuple, list, np.ndarray)):
+        vals = list(value)
+        if len(vals) != len(dofs):
+            raise InputError(
+                f"{name} must have one value per released dof ({', '.join(dofs) or 'none'}), "
+                f"got {len(vals)}"
+            )
+        return tuple(check_nonnegative(f"{name}[{d}]", v) for d, v in zip(dofs, vals, strict=True))
     v = check_nonnegative(name, value)
     return tuple(v for _ in dofs)
 
@@ -237,8 +246,8 @@ class Joint:
     kind: str = "revolute"
     axis: NDArray[Any] | None = None
     reference: NDArray[Any] | None = None
-    stiffness: float | Mapping[Any, float] | None = None
-    damping: float | Mapping[Any, float] | None = None
+    stiffness: float | Mapping[Any, float] | Sequence[float] | None = None
+    damping: float | Mapping[Any, float] | Sequence[float] | None = None
     released: tuple[str, ...] | None = None
     name: str = ""
 
@@ -286,8 +295,8 @@ class Support:
 
     node: NodeRef
     dofs: tuple[str, ...] | str = "all"
-    stiffness: float | Mapping[Any, float] | None = None
-    damping: float | Mapping[Any, float] | None = None
+    stiffness: float | Mapping[Any, float] | Sequence[float] | None = None
+    damping: float | Mapping[Any, float] | Sequence[float] | None = None
 
     def __post_init__(self) -> None:
         label = f"support at node {self.node!r}"

@@ -471,3 +471,13 @@ def test_property_valid_layouts_build_2n_plus_1_beams(
     )
     link = smartlink(mdl, n_modes=3)
     assert np.all(np.diff(link.omega) > 0)
+
+
+def test_plot_and_to_dict(nominal: object) -> None:
+    import json
+
+    ax = nominal.plot(derivative=2)  # type: ignore[attr-defined]
+    assert len(ax.get_lines()) == 10
+    d = nominal.to_dict()  # type: ignore[attr-defined]
+    json.dumps(d)
+    assert len(d["omega_rad_s"]) == 10 and len(d["residues"]) == 3

@@ -363,6 +363,15 @@ class SmartLink:
             raise InputError(f"x must lie in [0, {self.beam_length:g}] m, got {xs.max():g}")
         return readonly(np.array(self.modes.evaluate(xs, derivative=derivative), dtype=float))
 
+    def plot(self, ax: Any = None, *, derivative: int = 0) -> Any:
+        """Plot mode shapes (``derivative=0``) or modal strains (``2``) versus x/L.
+
+        matplotlib is imported lazily; returns the axes (Figs. 4.5–4.6).
+        """
+        from flexpkm.plotting.smartlink import plot_shapes
+
+        return plot_shapes(self, ax, derivative=derivative)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready data (frequencies, residues of every pair, coefficients)."""
         diag = np.array([self.residues[j, j] for j in range(self.n_pairs)])

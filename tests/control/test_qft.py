@@ -105,3 +105,13 @@ def test_template_validation_and_nichols() -> None:
     ph, mag = nichols(np.array([[-1.0 + 0j, 1j]]))
     assert mag[0, 0] == pytest.approx(0.0)
     assert -360 < ph[0, 0] <= 0
+
+
+def test_threads_give_identical_bounds() -> None:
+    tpl = _template()
+    a = robust_stability_bounds(tpl, 1.2, threads=1)
+    b = robust_stability_bounds(tpl, 1.2, threads=3)
+    np.testing.assert_array_equal(a.hi_db, b.hi_db)
+    c = disturbance_bounds(tpl, 0.3, threads=1)
+    d = disturbance_bounds(tpl, 0.3, threads=2)
+    np.testing.assert_array_equal(c.lo_db, d.lo_db)

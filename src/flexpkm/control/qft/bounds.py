@@ -28,6 +28,9 @@ quantitative feedback theory", Int. J. Robust Nonlinear Control 3 (1993) 47-54
 
 from __future__ import annotations
 
+import os
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -191,8 +194,29 @@ def _chunks(n_freq: int, n_plants: int, n_phase: int) -> int:
     return max(1, int(5e5 // max(1, n_plants * n_phase)))
 
 
+def _parallel(
+    n_f: int, n_pl: int, n_ph: int, body: Callable[[slice, _Buffers], None], threads: int | None
+) -> None:
+    """Run ``body(freq_slice, buffers)`` over all frequency chunks, on ``threads`` threads."""
+    step = _chunks(n_f, n_pl, n_ph)
+    starts = list(range(0, n_f, step))
+    nt = min(2, os.cpu_count() or 1) if threads is None else check_int("threads", threads, lo=1)
+    nt = min(nt, len(starts))
+
+    def run(block: list[int]) -> None:
+        buf = _Buffers(min(step, n_f), n_pl, n_ph)
+        for j0 in block:
+            body(slice(j0, min(n_f, j0 + step)), buf)
+
+    if nt <= 1:
+        run(starts)
+        return
+    with ThreadPoolExecutor(max_workers=nt) as ex:
+        list(ex.map(run, [starts[i::nt] for i in range(nt)]))
+
+
 def robust_stability_bounds(
-    tpl: Template, mu: ArrayLike, phase_deg: ArrayLike | None = None
+    tpl: Template, mu: ArrayLike, phase_deg: ArrayLike | None = None, *, threads: int | None = None
 ) -> QFTBounds:
     """Robust-stability bounds ``|L_i/(1+L_i)| <= mu`` for every plant of the template.
 
@@ -203,6 +227,9 @@ def robust_stability_bounds(
         Bound on the closed-loop magnitude (> 0; ``mu > 1`` gives the usual U-contour).
     phase_deg : array_like, shape (n_phase,), optional
         Nominal-loop phases [deg]; default ``-360 .. 0`` in 1 deg steps (361 phases).
+    threads : int, optional
+        Worker threads over frequency chunks (numpy releases the GIL in the kernels);
+        default ``min(2, os.cpu_count())``.
 
     References
     ----------
@@ -216,11 +243,12 @@ def robust_stability_bounds(
     n_f = tpl.omega.shape[0]
     lo = np.full((n_f, ph.shape[0]), np.nan)
     hi = np.full((n_f, ph.shape[0]), np.nan)
-    step = _chunks(n_f, a.shape[0], ph.shape[0])
-    for j0 in range(0, n_f, step):
-        sl = slice(j0, min(n_f, j0 + step))
+
+    def body(sl: slice, buf: _Buffers) -> None:
         if np.all(m[sl] > 1):
-            g_lo, g_hi = _rs_kernel(th[:, sl].T, a[:, sl].T, m[sl], cos_ph, sin_ph)
+            q, t, _ = buf.views(sl.stop - sl.start)
+            _neg_cos(th[:, sl].T, cos_ph, sin_ph, q, t)
+            g_lo, g_hi = _rs_kernel(q, t, a[:, sl].T, m[sl])
         else:
             ct, st = np.cos(th[:, sl]).T, np.sin(th[:, sl]).T
             c = ct[:, :, None] * cos_ph[None, None, :] - st[:, :, None] * sin_ph[None, None, :]
@@ -229,6 +257,8 @@ def robust_stability_bounds(
         with np.errstate(divide="ignore"):
             lo[sl] = np.where(has, 20 * np.log10(np.where(has, np.maximum(g_lo, 0.0), 1.0)), np.nan)
             hi[sl] = np.where(has, 20 * np.log10(np.where(has, g_hi, 1.0)), np.nan)
+
+    _parallel(n_f, a.shape[0], ph.shape[0], body, threads)
     return QFTBounds(
         "robust_stability",
         tpl.omega,
@@ -244,89 +274,95 @@ _WORK = np.float32
 traffic; bounds are then exact to ~1e-5 dB, far below any QFT specification."""
 
 
+class _Buffers:
+    """Work arrays reused across frequency chunks (allocation of large temporaries costs
+    page faults on every chunk)."""
+
+    def __init__(self, step: int, n_pl: int, n_ph: int) -> None:
+        self.q = np.empty((step, n_pl, n_ph), _WORK)
+        self.t = np.empty((step, n_pl, n_ph), _WORK)
+        self.u = np.empty((step, n_pl, n_ph), _WORK)
+
+    def views(self, nf: int) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any]]:
+        return self.q[:nf], self.t[:nf], self.u[:nf]
+
+
 def _neg_cos(
-    th: NDArray[Any], cos_ph: NDArray[Any], sin_ph: NDArray[Any], out: NDArray[Any]
+    th: NDArray[Any],
+    cos_ph: NDArray[Any],
+    sin_ph: NDArray[Any],
+    out: NDArray[Any],
+    tmp: NDArray[Any],
 ) -> NDArray[Any]:
-    """``out[f, i, k] = -cos(phi_k + theta_fi)`` without temporaries of full size."""
+    """``out[f, i, k] = -cos(phi_k + theta_fi)`` (``tmp`` is scratch of the same shape)."""
     ct = np.cos(th).astype(out.dtype)[:, :, None]
     st = np.sin(th).astype(out.dtype)[:, :, None]
     np.multiply(st, sin_ph.astype(out.dtype)[None, None, :], out=out)
-    tmp = ct * cos_ph.astype(out.dtype)[None, None, :]
+    np.multiply(ct, cos_ph.astype(out.dtype)[None, None, :], out=tmp)
     out -= tmp
     return out
 
 
 def _rs_kernel(
-    th: NDArray[Any], a: NDArray[Any], mu: NDArray[Any], cos_ph: NDArray[Any], sin_ph: NDArray[Any]
+    q: NDArray[Any], t: NDArray[Any], a: NDArray[Any], mu: NDArray[Any]
 ) -> tuple[NDArray[Any], NDArray[Any]]:
-    """Hull of the forbidden gains for ``mu > 1`` (th, a: (nf, n_plants)).
+    """Hull of the forbidden gains for ``mu > 1``; ``q = -cos(phi + theta)`` (nf, n_pl, n_ph).
 
-    With ``q = -cos(phi + theta)`` the forbidden ``x`` lie between the roots of
-    ``(mu^2 - 1) x^2 - 2 mu^2 q x + mu^2 = 0``, real iff ``q > q0 = sqrt(1 - 1/mu^2)``;
-    the larger root is ``x_hi = mu (mu q + sqrt(mu^2 q^2 - mu^2 + 1)) / (mu^2 - 1)`` and
-    the smaller ``x_lo = mu^2 / ((mu^2 - 1) x_hi)``.
+    The forbidden ``x`` lie between the roots of ``(mu^2 - 1) x^2 - 2 mu^2 q x + mu^2 = 0``:
+    ``x_hi = mu y / (mu^2 - 1)`` with ``y = mu q + sqrt(mu^2 q^2 - mu^2 + 1)`` (real iff
+    ``|q| > q0 = sqrt(1 - 1/mu^2)``, and positive iff moreover ``q > 0``) and
+    ``x_lo = mu^2 / ((mu^2 - 1) x_hi)``.  ``y`` is NaN where the roots are complex, and
+    NaN-ignoring reductions (``fmax``) skip those plants.  ``q`` and ``t`` are overwritten.
     """
-    nf, n_pl = th.shape
-    q = _neg_cos(th, cos_ph, sin_ph, np.empty((nf, n_pl, cos_ph.shape[0]), dtype=_WORK))
-    mu2 = (mu**2)[:, None, None].astype(_WORK)
-    q0 = np.sqrt(1.0 - 1.0 / mu2)
-    valid = q > q0
-    np.maximum(q, q0, out=q)
-    sq = q * q
-    sq *= mu2
-    sq -= mu2 - 1.0
-    np.maximum(sq, 0.0, out=sq)  # rounding at the tangent point q = q0
-    np.sqrt(sq, out=sq)
-    sq *= np.sqrt(mu2)
-    q *= mu2
-    q += sq
-    q /= mu2 - 1.0
-    q *= valid  # x_hi, 0 where no forbidden interval
-    np.multiply(q, (1.0 / a).astype(_WORK)[:, :, None], out=sq)
-    g_hi = sq.max(axis=1).astype(float)
-    np.multiply(q, a.astype(_WORK)[:, :, None], out=sq)
-    top = sq.max(axis=1).astype(float)
-    mu2 = mu2.astype(float)
-    with np.errstate(divide="ignore"):
-        g_lo = np.where(
-            top > 0, (mu2[:, :, 0] / (mu2[:, :, 0] - 1.0)) / np.where(top > 0, top, 1.0), np.inf
-        )
-    g_hi = np.where(top > 0, g_hi, -np.inf)
+    mu32 = mu.astype(_WORK)[:, None, None]
+    u = q
+    u *= mu32  # u = mu q
+    np.multiply(u, u, out=t)
+    t -= mu32 * mu32 - 1.0
+    with np.errstate(invalid="ignore"):
+        np.sqrt(t, out=t)  # NaN where no forbidden interval
+    t += u  # y
+    np.multiply(t, (1.0 / a).astype(_WORK)[:, :, None], out=u)
+    y_over_a = np.fmax.reduce(u, axis=1).astype(float)
+    np.multiply(t, a.astype(_WORK)[:, :, None], out=u)
+    y_times_a = np.fmax.reduce(u, axis=1).astype(float)
+    m = mu[:, None]
+    has = np.isfinite(y_over_a) & (y_over_a > 0)
+    g_hi = np.where(has, m / (m * m - 1.0) * y_over_a, -np.inf)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # min_i x_lo,i / a_i = mu^2/(mu^2-1) / max_i (x_hi,i a_i), x_hi a = mu/(mu^2-1) y a
+        g_lo = np.where(has, m / np.where(has, y_times_a, 1.0), np.inf)
     return g_lo, g_hi
 
 
 def _dist_kernel(
-    th: NDArray[Any],
-    a: NDArray[Any],
-    rho2: NDArray[Any],
-    cos_ph: NDArray[Any],
-    sin_ph: NDArray[Any],
+    q: NDArray[Any], s: NDArray[Any], x2: NDArray[Any], a: NDArray[Any], rho2: NDArray[Any]
 ) -> tuple[NDArray[Any], NDArray[Any]]:
-    """Hull of forbidden gains of ``|1 + x e^{i psi}| >= rho`` (th, a, rho2: (nf, n_plants)).
+    """Hull of forbidden gains of ``|1 + x e^{i psi}| >= rho``; ``q = -cos psi`` (overwritten).
 
-    With ``q = -cos psi`` the forbidden ``x`` lie in ``(q - s, q + s)``,
-    ``s = sqrt(q^2 - 1 + rho^2)``, clipped to ``x > 0``.
+    The forbidden ``x`` lie in ``(q - s, q + s)``, ``s = sqrt(q^2 - 1 + rho^2)``, clipped to
+    ``x > 0``. A plant with ``rho > 1`` forbids ``(0, q + s)`` at every phase, so the lower
+    edge is 0 at that frequency; plants with ``rho <= 1`` give ``q - s > 0`` when valid.
+    ``q``, ``s`` and ``x2`` are overwritten.
     """
-    nf, n_pl = th.shape
-    q = _neg_cos(th, cos_ph, sin_ph, np.empty((nf, n_pl, cos_ph.shape[0]), dtype=_WORK))
-    s = q * q
+    np.multiply(q, q, out=s)
     s += (rho2 - 1.0).astype(_WORK)[:, :, None]
-    valid = s > 0
-    np.maximum(s, 0.0, out=s)
-    np.sqrt(s, out=s)
-    x2 = q + s
-    valid &= x2 > 0
-    q -= s  # x1
-    np.maximum(q, 0.0, out=q)
+    with np.errstate(invalid="ignore"):
+        np.sqrt(s, out=s)  # NaN where no forbidden interval
     inv_a = (1.0 / a).astype(_WORK)[:, :, None]
-    x2 *= valid
+    np.add(q, s, out=x2)
     x2 *= inv_a
-    g_hi = x2.max(axis=1).astype(float)
+    g_hi = np.fmax.reduce(x2, axis=1).astype(float)
+    q -= s  # x1
     q *= inv_a
-    np.copyto(q, np.inf, where=~valid)
-    g_lo = q.min(axis=1).astype(float)
-    g_hi = np.where(np.isfinite(g_lo), g_hi, -np.inf)
-    return g_lo, g_hi
+    with np.errstate(invalid="ignore"):
+        np.copyto(q, np.nan, where=~(q > 0))
+    g_lo = np.fmin.reduce(q, axis=1).astype(float)
+    any_big = np.any(rho2 > 1.0, axis=1)[:, None]
+    has = np.isfinite(g_hi) & (g_hi > 0)
+    g_lo = np.where(any_big, 0.0, g_lo)
+    g_lo = np.where(has, np.where(np.isnan(g_lo), 0.0, g_lo), np.inf)
+    return g_lo, np.where(has, g_hi, -np.inf)
 
 
 def _general_rs(
@@ -349,7 +385,11 @@ def _general_rs(
 
 
 def disturbance_bounds(
-    tpl: Template, delta_d: ArrayLike, phase_deg: ArrayLike | None = None
+    tpl: Template,
+    delta_d: ArrayLike,
+    phase_deg: ArrayLike | None = None,
+    *,
+    threads: int | None = None,
 ) -> QFTBounds:
     """Input-disturbance bounds ``|P_i/(1+L_i)| <= delta_d`` for every plant.
 
@@ -360,6 +400,8 @@ def disturbance_bounds(
         Allowed magnitude of the disturbance-to-output response (> 0).
     phase_deg : array_like, shape (n_phase,), optional
         Nominal-loop phases [deg] (default 361 phases over ``-360 .. 0``).
+    threads : int, optional
+        Worker threads (see :func:`robust_stability_bounds`).
 
     References
     ----------
@@ -374,14 +416,17 @@ def disturbance_bounds(
     n_f = tpl.omega.shape[0]
     lo = np.full((n_f, ph.shape[0]), np.nan)
     hi = np.full((n_f, ph.shape[0]), np.nan)
-    step = _chunks(n_f, a.shape[0], ph.shape[0])
-    for j0 in range(0, n_f, step):
-        sl = slice(j0, min(n_f, j0 + step))
-        g_lo, g_hi = _dist_kernel(th[:, sl].T, a[:, sl].T, rho2_all[:, sl].T, cos_ph, sin_ph)
+
+    def body(sl: slice, buf: _Buffers) -> None:
+        q, s, x2 = buf.views(sl.stop - sl.start)
+        _neg_cos(th[:, sl].T, cos_ph, sin_ph, q, s)
+        g_lo, g_hi = _dist_kernel(q, s, x2, a[:, sl].T, rho2_all[:, sl].T)
         has = np.isfinite(g_hi) & (g_hi > 0)
         with np.errstate(divide="ignore"):
             lo[sl] = np.where(has, 20 * np.log10(np.where(has, g_lo, 1.0)), np.nan)
             hi[sl] = np.where(has, 20 * np.log10(np.where(has, g_hi, 1.0)), np.nan)
+
+    _parallel(n_f, a.shape[0], ph.shape[0], body, threads)
     return QFTBounds(
         "disturbance", tpl.omega, readonly(np.array(ph)), readonly(lo), readonly(hi), readonly(dd)
     )

@@ -120,3 +120,11 @@ def test_bad_input_exits_2_with_one_line(args: tuple[str, ...], message: str) ->
     assert r.exit_code == 2
     assert message in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_frf_rotations_gives_6x6() -> None:
+    r = run_cli("frf", "--model", "mmt", "--rotations", "--n-freq", "10", "--json")
+    assert r.exit_code == 0, r.stderr
+    data = json.loads(r.stdout)
+    assert len(data["H"]) == 36
+    assert set(data["min_dynamic_stiffness_N_per_m"]) == {"x", "y", "z"}

@@ -35,10 +35,13 @@ def register(app: typer.Typer) -> None:
             str, typer.Option("--method", help="modal (eq. 3.2) or direct (eq. 3.3).")
         ] = "modal",
         point: Annotated[str, typer.Option("--point", help="Output point.")] = "tcp",
+        rotations: Annotated[
+            bool, typer.Option("--rotations", help="6x6 FRF with rotations (rad/(N m)).")
+        ] = False,
         plot: PlotOption = None,
         json_out: JsonOption = False,
     ) -> None:
-        """Receptance H (3x3, m/N) at the tool tip, its peaks and minimum dynamic stiffness.
+        """Receptance H (3x3 m/N, or 6x6) at the tool tip, its peaks and minimum dynamic stiffness.
 
         Thesis eqs. (3.2)-(3.3), section 3.1, Figs 3.8-3.14.
         """
@@ -66,14 +69,19 @@ def register(app: typer.Typer) -> None:
             fe, head = build_fe(model, set_, config, joints, pose, frame)
             res = modal_analysis(fe, nm)
             if method == "modal":
-                frf = frf_modal(res, omega, point=point)
+                frf = frf_modal(res, omega, point=point, rotations=rotations)
             else:
                 zeta = float(np.mean(res.zeta))
                 # Rayleigh damping giving zeta at the first mode and at fmax
                 w1, w2 = float(res.omega[0]), float(omega[-1])
                 beta = 2 * zeta / (w1 + w2)
                 frf = frf_direct(
-                    fe, omega, point=point, rayleigh=(beta * w1 * w2, beta), modes_hz=res.freq_hz
+                    fe,
+                    omega,
+                    point=point,
+                    rotations=rotations,
+                    rayleigh=(beta * w1 * w2, beta),
+                    modes_hz=res.freq_hz,
                 )
         if plot:
             from flexpkm.plotting import new_figure, save_figure

@@ -8,6 +8,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
+import tomli_w
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -41,8 +42,8 @@ def test_overrides_apply_and_validate() -> None:
     m = load_model("mmt", ["link.length=0.3", "materials.steel.youngs_modulus=200e9"])
     assert m.link.length == 0.3
     assert m.link_material.youngs_modulus == 200e9
-    s = load_model("smartlink", ["pzt.2.center=0.09"])
-    assert s.pzt[1].center == 0.09
+    s = load_model("smartlink", ["pzt.2.center=0.0812"])
+    assert s.pzt[1].center == 0.0812
 
 
 def test_models_are_frozen() -> None:
@@ -103,42 +104,8 @@ def test_cli_model_show_json_and_error() -> None:
 
 
 def _dump(obj: dict) -> str:
-    """Minimal TOML writer for the test (tables of scalars, arrays of tables)."""
-    lines: list[str] = []
-
-    def scalar(v: object) -> str:
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, str):
-            return json.dumps(v)
-        if isinstance(v, float):
-            return (
-                repr(v) if math.isfinite(v) else ("nan" if v != v else ("inf" if v > 0 else "-inf"))
-            )
-        if isinstance(v, list):
-            return "[" + ", ".join(scalar(x) for x in v) + "]"
-        return str(v)
-
-    def table(prefix: str, d: dict) -> None:
-        simple = {
-            k: v
-            for k, v in d.items()
-            if not isinstance(v, dict)
-            and not (isinstance(v, list) and v and isinstance(v[0], dict))
-        }
-        if prefix:
-            lines.append(f"[{prefix}]")
-        lines.extend(f"{json.dumps(k)} = {scalar(v)}" for k, v in simple.items())
-        for k, v in d.items():
-            if isinstance(v, dict):
-                table(f"{prefix}.{json.dumps(k)}" if prefix else json.dumps(k), v)
-            elif isinstance(v, list) and v and isinstance(v[0], dict):
-                for item in v:
-                    lines.append(f"[[{prefix + '.' if prefix else ''}{json.dumps(k)}]]")
-                    lines.extend(f"{json.dumps(a)} = {scalar(b)}" for a, b in item.items())
-
-    table("", obj)
-    return "\n".join(lines) + "\n"
+    """Write a raw model dict back to TOML (tomli-w, a test extra)."""
+    return tomli_w.dumps(obj)
 
 
 def test_dump_roundtrip() -> None:

@@ -181,3 +181,16 @@ def test_n_modes_capped_at_available() -> None:
     )
     modes = modal_analysis(assemble(frame), 50)
     assert modes.n_modes == 6  # one element, one free node
+
+
+@settings(max_examples=10)
+@given(SEEDS)
+def test_group_energies_add_up_to_modal_energies(seed: int) -> None:
+    """Sum over groups of phiᵀ K_g phi is omega^2 and of phiᵀ M_g phi is 1 (nothing lost
+    between element stacks, point masses, joint and support springs)."""
+    fe = assemble(random_frame(seed))
+    modes = modal_analysis(fe, 6)
+    strain, kinetic, direction = fe.energies(modes.shapes)
+    np.testing.assert_allclose(strain.sum(axis=0), modes.omega**2, rtol=1e-9)
+    np.testing.assert_allclose(kinetic.sum(axis=0), 1.0, rtol=1e-9)
+    assert np.all(direction >= -1e-12) and np.all(direction.sum(axis=0) <= 1.0 + 1e-9)

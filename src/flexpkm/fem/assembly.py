@@ -107,6 +107,7 @@ class FEModel:
     n_node_dof: int = 0
     k_entries: tuple[NDArray[Any], ...] = field(default=(), repr=False, compare=False)
     m_entries: tuple[NDArray[Any], ...] = field(default=(), repr=False, compare=False)
+    element_data: tuple[NDArray[Any], ...] = field(default=(), repr=False, compare=False)
     _cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -143,21 +144,38 @@ class FEModel:
         if u.ndim == 1:
             u = u[:, None]
         ng = len(self.groups)
-
-        def per_group(entries: tuple[NDArray[Any], ...]) -> Array:
-            r, c, v, g = entries
-            w = v[:, None] * u[r] * u[c]
+        m = u.shape[1]
+        strain = np.zeros((ng, m))
+        kinetic = np.zeros((ng, m))
+        direction = np.zeros((3, m))
+        if self.element_data:
+            dofs, Kg, Mg, g = self.element_data
+            ue = u[dofs]  # (n_el, 12, m)
+            e_k = np.einsum("eim,eim->em", ue, np.matmul(Kg, ue))
+            e_m = np.einsum("eim,eim->em", ue, np.matmul(Mg, ue))
             S = sp.csr_matrix((np.ones(g.size), (g, np.arange(g.size))), shape=(ng, g.size))
-            out: Array = np.asarray(S @ w)
-            return out
-
-        strain, kinetic = per_group(self.k_entries), per_group(self.m_entries)
-        r, c, v, _ = self.m_entries
+            strain += S @ e_k
+            kinetic += S @ e_m
+            for a in range(3):
+                idx = np.array([a, a + 6])
+                ua = ue[:, idx]
+                direction[a] += np.einsum(
+                    "eim,eij,ejm->m", ua, Mg[:, idx[:, None], idx[None, :]], ua
+                )
         nd = self.n_node_dof
-        direction = np.zeros((3, u.shape[1]))
-        for a in range(3):
-            sel = (r < nd) & (c < nd) & (r % 6 == a) & (c % 6 == a)
-            direction[a] = np.einsum("e,ej,ej->j", v[sel], u[r[sel]], u[c[sel]])
+        for entries, out in ((self.k_entries, strain), (self.m_entries, kinetic)):
+            r, c, v, grp = entries
+            if r.size:
+                w = v[:, None] * u[r] * u[c]
+                S = sp.csr_matrix(
+                    (np.ones(grp.size), (grp, np.arange(grp.size))), shape=(ng, grp.size)
+                )
+                out += S @ w
+        r, c, v, _ = self.m_entries
+        if r.size:
+            for a in range(3):
+                sel = (r < nd) & (c < nd) & (r % 6 == a) & (c % 6 == a)
+                direction[a] += np.einsum("e,ej,ej->j", v[sel], u[r[sel]], u[c[sel]])
         return strain, kinetic, direction
 
     def dof_index(self, node: int | str, dof: str) -> int:
@@ -388,8 +406,12 @@ def assemble(frame: Frame, *, options: Mapping[str, Any] | None = None, **kwargs
         cols_m.append(cc)
         vals_m.append(Mg.ravel())
         grp_m.append(gg)
+        element_data: tuple[NDArray[Any], ...] = (dofs, Kg, Mg, g)
+        n_el_parts = 1
     else:
         P = np.zeros((0, 2), dtype=np.int64)
+        element_data = ()
+        n_el_parts = 0
 
     # ---- point masses / rigid bodies ---------------------------------------------------
     for pm in frame.point_masses:
@@ -510,19 +532,21 @@ def assemble(frame: Frame, *, options: Mapping[str, Any] | None = None, **kwargs
     def cat(parts: list[NDArray[Any]], dtype: type) -> NDArray[Any]:
         return np.concatenate(parts).astype(dtype) if parts else np.zeros(0, dtype=dtype)
 
+    # element stacks are kept whole; the other (few) entries as COO triplets
+    e0 = n_el_parts
     k_entries = (
-        cat(rows_k, np.int64),
-        cat(cols_k, np.int64),
-        cat(vals_k, float),
-        cat(grp_k, np.int64),
+        cat(rows_k[e0:], np.int64),
+        cat(cols_k[e0:], np.int64),
+        cat(vals_k[e0:], float),
+        cat(grp_k[e0:], np.int64),
     )
     m_entries = (
-        cat(rows_m, np.int64),
-        cat(cols_m, np.int64),
-        cat(vals_m, float),
-        cat(grp_m, np.int64),
+        cat(rows_m[e0:], np.int64),
+        cat(cols_m[e0:], np.int64),
+        cat(vals_m[e0:], float),
+        cat(grp_m[e0:], np.int64),
     )
-    for arr in (*k_entries, *m_entries):
+    for arr in (*k_entries, *m_entries, *element_data):
         arr.setflags(write=False)
 
     # ---- sanity: every coordinate has mass or stiffness ---------------------------------
@@ -556,6 +580,7 @@ def assemble(frame: Frame, *, options: Mapping[str, Any] | None = None, **kwargs
         n_node_dof=int(n_node_dof),
         k_entries=k_entries,
         m_entries=m_entries,
+        element_data=element_data,
     )
 
 

@@ -193,4 +193,6 @@ def test_group_energies_add_up_to_modal_energies(seed: int) -> None:
     strain, kinetic, direction = fe.energies(modes.shapes)
     np.testing.assert_allclose(strain.sum(axis=0), modes.omega**2, rtol=1e-9)
     np.testing.assert_allclose(kinetic.sum(axis=0), 1.0, rtol=1e-9)
-    assert np.all(direction >= -1e-12) and np.all(direction.sum(axis=0) <= 1.0 + 1e-9)
+    # translational blocks are principal submatrices of M: non-negative forms (their sum is
+    # not bounded by 1, the translation-rotation coupling of M is left out)
+    assert np.all(direction >= -1e-12)

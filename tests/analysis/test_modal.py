@@ -56,7 +56,8 @@ def test_orthonormality_and_sturm_count_on_random_frames(seed: int, sparse: bool
         assert sturm_count(fe.K, fe.M, shift) == k
         assert sturm_count(fe.K, fe.M, shift, method="dense") == k
     # rigid-body/mechanism count agrees with the dense spectrum
-    assert modes.rigid_modes == int(np.sum(full < 1e-9 * full[-1]))
+    # (round-off leaves zero modes near 1e-16 of the largest eigenvalue)
+    assert modes.rigid_modes == int(np.sum(full < 1e-12 * full[-1]))
     np.testing.assert_allclose(
         modes.omega**2, full[modes.rigid_modes : k], rtol=1e-8, atol=1e-8 * full[k - 1]
     )

@@ -151,8 +151,10 @@ configurations: {rho:+.2f}. Prototype II's posts are adjusted radially so that t
 stays level (our reading of "the radial position of the posts can be adjusted"), and θ<sub>i</sub>
 is read as a swivel of each post about its own axis, because with rails about the base centre
 configuration AA cannot be assembled at all. The thesis attributes the dominant modes to post
-and column bending (Fig. 3.11); in our model link bending shares them, and our Home is softer
-than the thesis's 104.9 Hz. The configuration dependence is strong in both.</p>
+and column bending (Fig. 3.11); the [E] post sections were chosen so that post bending
+dominates the lowest modes here too. Absolute frequencies differ (no CAD, contact or bolt
+model; [E] dimensions), and the ranking is fragile: with slightly stiffer posts the dominant
+peak of BB moves to a link mode. The configuration dependence is strong in both.</p>
 <img src="{figs[1]}" alt="prototype III FRFs">
 <h3>Prototype III: modes and peaks per configuration</h3>
 {table_html(head3, rows3)}

@@ -1,6 +1,6 @@
 """Shape-function sweep: 4 flexible modes x 8 families x 1000 mass ratios.
 
-flexpkm's vectorised sweep (interlacing brackets, batched Illinois on the overflow-free
+flexpkm's vectorised sweep (interlacing brackets, batched bracketed secant on the overflow-free
 determinant, batched Wittrick–Williams check of every root) against a naive loop that
 calls ``scipy.optimize.brentq`` once per (family, mass ratio, mode) on the plain
 ``cos/sin/cosh/sinh`` determinant.  The naive loop is given the same brackets (the
@@ -23,12 +23,13 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _timing import best_time, report
 
 from flexpkm.beams import SHAPES, Beam, EndCondition, Segment, shape_sweep, solve_modes
-from flexpkm.beams.shapes import plain_characteristic
+from flexpkm.beams.shapes import clear_cache, plain_characteristic
 
 N_R, N_MODES = 1000, 4
 
 
 def flexpkm_sweep(r: np.ndarray) -> dict[str, np.ndarray]:
+    clear_cache()  # measure cold calls: the unit-beam limits are solved inside the timing
     return {name: np.asarray(shape_sweep(name, r, N_MODES).beta_l) for name in SHAPES}
 
 

@@ -250,32 +250,34 @@ def end_bases(kinds: tuple[str, ...], lam: NDArray[Any]) -> tuple[Array, Array]:
     B0 = np.empty((ns, 4, 4))
     B1 = np.empty((ns, 4, 4))
     kry = np.array([k == "krylov" for k in kinds])
-    if np.any(kry):
+    if kry.any():
         S = krylov(lam[kry])  # (4, n_k)
-        cyc = np.array([[(j - d) % 4 for j in range(4)] for d in range(4)])
-        B1[kry] = np.moveaxis(S[cyc], -1, 0)
-        B0[kry] = (cyc == 0).astype(float)
+        for d in range(4):
+            for jj in range(4):
+                B1[kry, d, jj] = S[(jj - d) % 4]
+        B0[kry] = _KRYLOV_AT_ZERO
     ex = ~kry
-    if np.any(ex):
+    if ex.any():
         le = lam[ex]
         c, s, e = np.cos(le), np.sin(le), np.exp(-le)
-        one, zero = np.ones_like(le), np.zeros_like(le)
-        B0[ex] = np.moveaxis(
-            np.array(
-                [
-                    [one, zero, one, e],
-                    [zero, one, -one, e],
-                    [-one, zero, one, e],
-                    [zero, -one, -one, e],
-                ]
-            ),
-            -1,
-            0,
-        )
-        B1[ex] = np.moveaxis(
-            np.array([[c, s, e, one], [-s, c, -e, one], [-c, -s, e, one], [s, -c, -e, one]]), -1, 0
-        )
+        b0 = np.empty((le.size, 4, 4))
+        b0[:] = _EXP_AT_ZERO
+        b0[:, :, 3] = e[:, None]
+        B0[ex] = b0
+        b1 = np.empty((le.size, 4, 4))
+        b1[:, :, 3] = 1.0
+        b1[:, 0, 0], b1[:, 0, 1], b1[:, 0, 2] = c, s, e
+        b1[:, 1, 0], b1[:, 1, 1], b1[:, 1, 2] = -s, c, -e
+        b1[:, 2, 0], b1[:, 2, 1], b1[:, 2, 2] = -c, -s, e
+        b1[:, 3, 0], b1[:, 3, 1], b1[:, 3, 2] = s, -c, -e
+        B1[ex] = b1
     return B0, B1
+
+
+_KRYLOV_AT_ZERO = np.array([[float((j - d) % 4 == 0) for j in range(4)] for d in range(4)])
+_EXP_AT_ZERO = np.array(
+    [[1.0, 0.0, 1.0, 0.0], [0.0, 1.0, -1.0, 0.0], [-1.0, 0.0, 1.0, 0.0], [0.0, -1.0, -1.0, 0.0]]
+)
 
 
 def basis_kind(lam: float) -> str:

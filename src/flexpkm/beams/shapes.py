@@ -34,6 +34,7 @@ Thesis ch. 2.1.4, eq. (2.37)–(2.42) and Figs 2.7–2.10.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -378,10 +379,21 @@ def _batch_count(left: str, lam: Array, r: Array, j: float) -> NDArray[np.int64]
     return out
 
 
-def _illinois(
+def _bracketed_secant(
     left: str, a: Array, b: Array, r: Array, j: float, kind: str, *, rtol: float = 1e-14
 ) -> Array:
-    """Vectorised safeguarded Illinois (modified regula falsi) on the scaled determinant."""
+    """Vectorised Dekker iteration (secant safeguarded by bisection) on the scaled determinant.
+
+    Every point keeps a bracket ``[a, b]`` with a sign change, ``b`` the best iterate; the
+    secant step through the last two iterates is taken when it falls between ``b`` and the
+    midpoint, otherwise the bracket is bisected (geometrically while its ends differ by
+    more than a factor 2: for extreme mass ratios the determinant spans many decades).
+
+    References
+    ----------
+    T. J. Dekker, "Finding a zero by means of successive linear interpolation", in
+    *Constructive Aspects of the Fundamental Theorem of Algebra* (1969) 37–48.
+    """
     fa = _char(left, a, r, j, kind)
     fb = _char(left, b, r, j, kind)
     root = np.where(fa == 0.0, a, np.where(fb == 0.0, b, np.nan))
@@ -389,49 +401,68 @@ def _illinois(
     # take that end — the Wittrick–Williams check afterwards confirms or rejects it.
     same = np.isnan(root) & (np.sign(fa) == np.sign(fb))
     root = np.where(same, np.where(np.abs(fa) < np.abs(fb), a, b), root)
-    active = np.isnan(root)
-    a, b, fa, fb, rr = a.copy(), b.copy(), fa.copy(), fb.copy(), r
-    idx = np.flatnonzero(active)
-    a, b, fa, fb, rr = a[idx], b[idx], fa[idx], fb[idx], rr[idx]
-    side = np.zeros(idx.size, dtype=np.int8)
-    for _ in range(200):
+    idx = np.flatnonzero(np.isnan(root))
+    a, b, fa, fb, rr = a[idx], b[idx], fa[idx], fb[idx], r[idx]
+    # b is the best point so far
+    swap = np.abs(fa) < np.abs(fb)
+    a, b = np.where(swap, b, a), np.where(swap, a, b)
+    fa, fb = np.where(swap, fb, fa), np.where(swap, fa, fb)
+    bp, fbp = a.copy(), fa.copy()  # previous iterate
+    for _ in range(300):
         if idx.size == 0:
             break
-        c = (a * fb - b * fa) / (fb - fa)
+        mid = 0.5 * (a + b)
         lo, hi = np.minimum(a, b), np.maximum(a, b)
-        bad = ~((c > lo) & (c < hi))
-        c = np.where(bad, 0.5 * (a + b), c)
-        # wide brackets (the determinant may span hundreds of decades for extreme r):
-        # bisect geometrically until the ends are within a factor 2
-        wide = hi > 2.0 * lo
-        c = np.where(wide, np.sqrt(lo * hi), c)
+        mid = np.where(hi > 2.0 * lo, np.sqrt(lo * hi), mid)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sec = b - fb * (b - bp) / (fb - fbp)
+        ok = np.isfinite(sec) & (np.minimum(b, mid) < sec) & (sec < np.maximum(b, mid))
+        c = np.where(ok, sec, mid)
+        # a secant step shorter than the tolerance becomes a tolerance step towards a, so
+        # that a converged b gets bracketed from the other side and the loop ends
+        tol = 0.5 * rtol * np.abs(b)
+        tiny = np.isfinite(sec) & (np.abs(sec - b) < tol)
+        c = np.where(tiny | (np.abs(c - b) < tol), b + np.sign(a - b) * tol, c)
         fc = _char(left, c, rr, j, kind)
-        # Illinois: replace the end with the sign of fc; halve the value at the other end
-        # if it was kept twice in a row
-        on_b = np.sign(fc) == np.sign(fb)
-        fa = np.where(on_b & (side == -1), 0.5 * fa, fa)
-        fb = np.where(~on_b & (side == 1), 0.5 * fb, fb)
-        b = np.where(on_b, c, b)
-        fb = np.where(on_b, fc, fb)
-        a = np.where(on_b, a, c)
-        fa = np.where(on_b, fa, fc)
-        side = np.where(on_b, -1, 1).astype(np.int8)
-        done = (fc == 0.0) | (np.abs(b - a) <= rtol * np.abs(c))
+        bp, fbp = b, fb
+        b, fb = c, fc
+        # keep the sign change between a and b
+        keep_a = np.sign(fb) != np.sign(fa)
+        a = np.where(keep_a, a, bp)
+        fa = np.where(keep_a, fa, fbp)
+        swap = np.abs(fa) < np.abs(fb)
+        a, b = np.where(swap, b, a), np.where(swap, a, b)
+        fa, fb = np.where(swap, fb, fa), np.where(swap, fa, fb)
+        done = (fb == 0.0) | (np.abs(b - a) <= rtol * np.abs(b))
         if np.any(done):
-            root[idx[done]] = c[done]
+            root[idx[done]] = b[done]
             keep = ~done
-            idx, a, b, fa, fb, rr, side = (
-                idx[keep],
-                a[keep],
-                b[keep],
-                fa[keep],
-                fb[keep],
-                rr[keep],
-                side[keep],
-            )
-    if idx.size:  # pragma: no cover - Illinois converges superlinearly
+            idx, a, b, fa, fb, rr, bp, fbp = (x[keep] for x in (idx, a, b, fa, fb, rr, bp, fbp))
+    if idx.size:  # pragma: no cover - bisection steps guarantee convergence
         raise RootCountError(f"{idx.size} roots did not converge")
     return root
+
+
+@functools.lru_cache(maxsize=256)
+def _unit_roots(
+    left: str, right_springs: tuple[float, float], j: float, n_modes: int
+) -> tuple[tuple[float, ...], int]:
+    """``beta L`` of a unit one-segment beam (pinned/fixed left; right end with the given
+    translational/rotational springs and rotary inertia ``j``) and its rigid-mode count.
+
+    Cached: the classical families are also the r -> 0 / r -> inf limits of the -mass
+    families, so a sweep over all eight families solves each only once.
+    """
+    lend = EndCondition.pinned() if left == "pinned" else EndCondition.fixed()
+    kt, kr = right_springs
+    right = EndCondition(translational_stiffness=kt, rotational_stiffness=kr, rotary_inertia=j)
+    m = solve_modes(Beam((Segment(1.0, 1.0, 1.0),), lend, right), n_modes)
+    return tuple(float(v) for v in np.sqrt(m.omega)), m.rigid_modes
+
+
+def clear_cache() -> None:
+    """Forget the cached unit-beam limits (for benchmarks measuring cold calls)."""
+    _unit_roots.cache_clear()
 
 
 def shape_sweep(
@@ -446,9 +477,10 @@ def shape_sweep(
     between its two limits, which the r-monotonicity (adding mass lowers every frequency)
     and the interlacing of a rank-one change give: ``lam_{k-1}(r -> inf) < lam_k(r) <=
     lam_k(r = 0)`` (r -> inf locks the translation of the platform end).  All brackets are
-    refined at once with a vectorised Illinois iteration on the overflow-free boundary
-    determinant; every root is then checked with a batched Wittrick–Williams count just
-    below and above it.  Classical families do not depend on r and are solved once.
+    refined at once with a vectorised Dekker (bracketed secant) iteration on the
+    overflow-free boundary determinant; every root is then checked with a batched
+    Wittrick–Williams count just below and above it.  Classical families do not depend
+    on r and are solved once.
 
     Parameters
     ----------
@@ -485,22 +517,22 @@ def shape_sweep(
         )
     n_modes = check_int("n_modes", n_modes, lo=1, hi=200)
     j = check_nonnegative("rotary_inertia_ratio", rotary_inertia_ratio)
-    unit = _unit_link()
     if not shape.mass_dependent:
-        m = solve_modes(shape.beam(unit), n_modes)
-        beta = np.broadcast_to(np.sqrt(m.omega), (r.size, n_modes)).copy()
-        return ShapeSweep(name, readonly(r.copy()), j, readonly(beta), m.rigid_modes)
+        lam_c, n_rig = _unit_roots(
+            shape.left,
+            (0.0, 0.0)
+            if shape.right == "free"
+            else (math.inf, 0.0 if shape.right == "pinned" else math.inf),
+            0.0,
+            n_modes,
+        )
+        beta = np.tile(np.array(lam_c), (r.size, 1))
+        return ShapeSweep(name, readonly(r.copy()), j, readonly(beta), n_rig)
     left = shape.left
-    lend = EndCondition.pinned() if left == "pinned" else EndCondition.fixed()
-    seg = (Segment(1.0, 1.0, 1.0),)
-    free = solve_modes(Beam(seg, lend, EndCondition(rotary_inertia=j)), n_modes)
-    locked = solve_modes(
-        Beam(seg, lend, EndCondition(translational_stiffness=math.inf, rotary_inertia=j)),
-        n_modes,
-    )
-    n_rigid = free.rigid_modes
-    up = np.concatenate((np.zeros(n_rigid), np.sqrt(free.omega)))
-    low = np.concatenate((np.zeros(locked.rigid_modes), np.sqrt(locked.omega)))
+    lam_free, n_rigid = _unit_roots(left, (0.0, 0.0), j, n_modes)
+    lam_locked, n_rigid_locked = _unit_roots(left, (math.inf, 0.0), j, n_modes)
+    up = np.concatenate((np.zeros(n_rigid), lam_free))
+    low = np.concatenate((np.zeros(n_rigid_locked), lam_locked))
     # all (mass ratio, mode) pairs at once, grouped by the basis their bracket needs
     k_tot = n_rigid + 1 + np.arange(n_modes)  # total mode index, 1-based
     a_k = np.array([low[k - 2] if k >= 2 else 0.0 for k in k_tot])
@@ -520,7 +552,7 @@ def shape_sweep(
         kry = bb <= KRYLOV_MAX
         for kind, mask in (("krylov", kry), ("exp", ~kry)):
             if np.any(mask):
-                roots[mask] = _illinois(left, aa[mask], bb[mask], rr[mask], j, kind)
+                roots[mask] = _bracketed_secant(left, aa[mask], bb[mask], rr[mask], j, kind)
         # Wittrick–Williams check on both sides of every root
         eps = 1e-9
         counts = _batch_count(

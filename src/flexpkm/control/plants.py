@@ -191,7 +191,7 @@ class PlantFamily:
         """The nominal plant plus the plants at the extremes of the family's parameter box.
 
         For each plant parameter (omega_r, F_r) the family minimum and maximum are combined
-        (2^(2 n_modes) corners); used as a cheap, conservative subset during tuning.
+        (2^(2 n_modes) corners, those with ascending frequencies), e.g. for worst-case checks.
         """
         lo_w, hi_w = self.omega.min(axis=0), self.omega.max(axis=0)
         lo_f, hi_f = self.residues.min(axis=0), self.residues.max(axis=0)

@@ -203,7 +203,7 @@ _TUNE_DEFAULTS: dict[str, Any] = {
     "optimise_delta": True,
     "maxiter": 300,
     "n_freq": 500,
-    "use_corners": True,
+    "extremes_only": True,
     "fs_hz": None,
     "delay_samples": 1,
     "aa_cutoff_hz": 2500.0,
@@ -301,7 +301,10 @@ def tune_irc(
     options : mapping, optional
         ``mu_max`` (2.0), ``min_damping`` (0.005), ``delta_margin`` (1.2, for the start and
         for a fixed delta), ``optimise_delta`` (True), ``maxiter`` (300), ``n_freq`` (500),
-        ``use_corners`` (True: tune on the nominal plus the parameter-box corners);
+        ``extremes_only`` (True: for families of more than 16 plants, tune on the nominal
+        plus the plants holding the extreme value of each omega_r, F_r and of G(0) -- the
+        final stability over all plants is then checked by the caller, e.g.
+        :func:`flexpkm.control.evaluate_scheme`);
         ``fs_hz`` (None; when given, every sampled loop -- ZOH, ``delay_samples`` (1) of
         computation delay, Bessel anti-aliasing at ``aa_cutoff_hz`` (2500) -- must be
         stable with peak sensitivity ``<= max_sensitivity_db`` (6 dB), which limits the
@@ -318,7 +321,13 @@ def tune_irc(
         raise InputError("target_modes must name at least one mode")
     mu_max = check_real("mu_max", o["mu_max"], lo=1.0, lo_open=True)
     min_damp = check_real("min_damping", o["min_damping"], lo=0.0, hi=1.0)
-    fam = family.corners() if o["use_corners"] and family.n_plants > 70 else family
+    fam = family
+    if o["extremes_only"] and family.n_plants > 16:
+        idx = {family.nominal, int(np.argmax(family.dc_gain()))}
+        for arr in (family.omega, family.residues):
+            idx.update(int(i) for i in np.argmin(arr, axis=0))
+            idx.update(int(i) for i in np.argmax(arr, axis=0))
+        fam = family.subset(sorted(idx))
     limit = feedthrough_limit(family)
     delta0 = choose_feedthrough(family, o["delta_margin"])
     nom = family.nominal

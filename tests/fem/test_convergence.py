@@ -148,3 +148,28 @@ def test_timoshenko_tends_to_euler_bernoulli() -> None:
     assert d[-1] < 1e-3
     assert d[0] > 1e-2  # at L/d = 5 shear and rotary inertia matter (closed form: ~5 %)
     np.testing.assert_allclose(d, closed, rtol=2e-2)
+
+
+@pytest.mark.parametrize(("support", "thesis_hz"), [("ux,uy,uz", 1170.3), ("all", 1698.8)])
+def test_mmt_link_against_thesis_section_2_2_2(support: str, thesis_hz: float) -> None:
+    """mMT link (tube 16/12 mm, L = 230 mm, Table 2.1): the thesis's fixed-pinned and
+    fixed-fixed first modes 1170.3 / 1698.8 Hz (section 2.2.2) are Euler-Bernoulli values
+    with E = 200 GPa (shared/parameters.md [D]); the FE reproduces them at the default mesh.
+    Shear deformation of the tube (Cowper kappa = 0.55) lowers them by 3-6 %: the thesis's
+    shape functions are stiffer than a Timoshenko (ANSYS BEAM188-like) link."""
+    from flexpkm.analysis.modal import modal_analysis
+    from flexpkm.fem import Element, Frame, Material, Support, assemble, circular_tube
+
+    steel = Material(200e9, 7850.0, 0.29)
+    tube = circular_tube(0.016, 0.012)
+    X = np.array([[0.0, 0.23], [0.0, 0.0], [0.0, 0.0]])
+    f = {}
+    for theory in ("euler-bernoulli", "timoshenko"):
+        frame = Frame(
+            X,
+            elements=(Element((0, 1), tube, steel, theory=theory),),
+            supports=(Support(0), Support(1, support)),
+        )
+        f[theory] = modal_analysis(assemble(frame), 1).freq_hz[0]
+    assert f["euler-bernoulli"] == pytest.approx(thesis_hz, rel=1e-3)
+    assert 0.94 < f["timoshenko"] / f["euler-bernoulli"] < 0.97

@@ -324,7 +324,9 @@ def _plant_intervals(
     pts = [0.0, *cands.tolist()]
     out: list[tuple[float, float]] = []
     for a, b in zip(pts, [*pts[1:], np.inf], strict=True):
-        mid = 0.5 * (a + b) if np.isfinite(b) else (2.0 * a if a > 0 else 1.0)
+        # last interval: no crossing between a and g_max, so any point there is representative
+        last = 0.5 * (a + g_max) if a < g_max else 1.5 * a
+        mid = 0.5 * (a + b) if np.isfinite(b) else last
         if _max_real(A0 + mid * A1) < 0.0:
             if out and out[-1][1] == a:
                 out[-1] = (out[-1][0], b)

@@ -100,6 +100,9 @@ def test_sdof_peak_and_minimum_dynamic_stiffness() -> None:
     # y and z: same law with their own stiffness (peaks inside the grid to grid accuracy)
     assert kmin["y"] == pytest.approx(2 * zeta * 2 * k, rel=5e-3)
     assert kmin["z"] == pytest.approx(2 * zeta * 3 * k, rel=5e-3)
+    ks = res.dynamic_stiffness()
+    assert ks.shape == (3, w.size)
+    np.testing.assert_allclose(ks.min(axis=1), [kmin["x"], kmin["y"], kmin["z"]])
     peaks = res.compliance_peaks()
     assert peaks["x"][0][0] == pytest.approx(wp / (2 * math.pi), rel=1e-9)
     assert res.H[0, 1].max() == 0.0  # uncoupled directions

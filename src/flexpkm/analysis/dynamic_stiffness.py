@@ -78,6 +78,14 @@ class FRFResult:
         """Frequencies [Hz]."""
         return readonly(self.omega / (2.0 * np.pi))
 
+    def dynamic_stiffness(self) -> Array:
+        """Direct dynamic stiffness ``1 / |H_dd(w)|`` per direction, ``(n, n_freq)``
+        [N/m; N m/rad for rotations] (thesis section 3.1)."""
+        mag = np.abs(np.diagonal(self.H, axis1=0, axis2=1)).T  # (n, n_freq)
+        with np.errstate(divide="ignore"):
+            out = np.where(mag > 0, 1.0 / np.where(mag > 0, mag, 1.0), np.inf)
+        return readonly(out)
+
     def min_dynamic_stiffness(self) -> dict[str, float]:
         """Minimum dynamic stiffness per direction ``1 / max_w |H_dd|`` [N/m or N m/rad].
 

@@ -97,6 +97,9 @@ def main() -> bool:
         f"   prototype III {CONFIG}: {fe.n_dof} dof; max rel. frequency difference to dense "
         f"eigh {err:.1e}; BLAS limited to 1 thread in {n_lib} libraries"
     )
+    t_modal = best_time(lambda: modal_analysis(fe, N_MODES), repeat=7)
+    t_eig = best_time(lambda: sla.eigh(K, M), repeat=7)
+    report("modal_analysis alone (20 modes, Sturm-checked)", t_modal, t_eig, "dense eigh")
     return report(
         "build + 20 modes + 3x3 FRF (1000 freq)",
         t,

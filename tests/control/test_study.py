@@ -78,3 +78,24 @@ def test_given_controller_and_unstable_design_warns_or_raises() -> None:
         compare_schemes(fam, ["standard-irc"], options={"controller": hot}, fs_hz=1000.0)
     with pytest.raises(InputError, match="scheme"):
         compare_schemes(fam, ["lqg"])
+
+
+def test_thesis_premise_k_above_one_with_own_feedthrough(study) -> None:  # type: ignore[no-untyped-def]
+    # eq. (5.10) assumes K > 1; with K = 2 and each scheme's own delta (eq. 5.4 for its
+    # equivalent plant) the continuous loops reproduce Figs 5.7b/5.9: rs improves mode 3,
+    # the modified scheme has the lower worst-case |T| over most of 0-1000 Hz.
+    prem = compare_schemes(
+        table51_family(),
+        options={
+            "controller": study.tuning.controller,
+            "shift_gain": 2.0,
+            "delta_per_scheme": True,
+        },
+    )
+    std, rs = prem.scheme("standard-irc"), prem.scheme("resonance-shifted-irc")
+    assert all(r.stable_for_all_plants for r in prem.schemes)
+    assert np.all(rs.frf.attenuation_db[:, 2] > std.frf.attenuation_db[:, 2] + 1.0)
+    assert prem.fraction_lower_T("modified-irc", "resonance-shifted-irc") > 0.9
+    # ... but the sampled 4 kHz loops of the shifted schemes are unstable (reported)
+    assert not rs.discrete_stable.all()
+    assert any("UNSTABLE" in w for w in rs.warnings)

@@ -45,7 +45,7 @@ from flexpkm.control.qft import (
     robust_stability_bounds,
     template,
 )
-from flexpkm.control.tuning import TuningResult, tune_irc, tune_shift_gain
+from flexpkm.control.tuning import TuningResult, feedthrough_limit, tune_irc, tune_shift_gain
 from flexpkm.errors import InputError, StabilityError
 
 __all__ = ["ControlStudy", "SchemeResult", "compare_schemes", "evaluate_scheme"]
@@ -200,6 +200,8 @@ _DEFAULTS: dict[str, Any] = {
     "delay_samples": 1,
     "aa_cutoff_hz": 2500.0,
     "fmax_hz": 1000.0,
+    "delta_per_scheme": False,
+    "delta_margin": 1.2,
 }
 
 
@@ -310,7 +312,9 @@ def compare_schemes(
         :func:`evaluate_scheme` options plus ``shift_fraction`` (0.5: K = fraction x the
         resonance-shifted scheme's K_max), ``shift_gain`` (fixed K instead), ``controller``
         (an :class:`IRCController` with the standard (k, p, delta), skipping the tuning),
-        ``tuning`` (options for :func:`tune_irc`).
+        ``tuning`` (options for :func:`tune_irc`), ``delta_per_scheme`` (False: the shifted
+        schemes reuse the standard delta; True: each gets ``delta_margin`` (1.2) x its own
+        :func:`~flexpkm.control.tuning.feedthrough_limit` for its equivalent plant).
     require_stable : bool
         Raise :class:`StabilityError` instead of warning when a design is unstable for some
         plant (continuous or sampled).
@@ -379,6 +383,9 @@ def compare_schemes(
                 delay_samples=o["delay_samples"],
                 aa_cutoff_hz=o["aa_cutoff_hz"],
             )
+        if o["delta_per_scheme"] and name != "standard-irc":
+            margin = check_real("delta_margin", o["delta_margin"], lo=1.0, lo_open=True)
+            c = c.with_(delta=margin * feedthrough_limit(family, name, c.shift_gain))
         r = evaluate_scheme(c, family, target_modes=target_modes, fs_hz=fs_hz, options=eval_opts)
         if require_stable and (not r.stable_for_all_plants or not np.all(r.discrete_stable)):
             raise StabilityError(f"{name}: " + "; ".join(r.warnings))

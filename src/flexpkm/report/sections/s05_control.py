@@ -75,6 +75,32 @@ def build(ctx: ReportContext) -> Section:
     free_att3 = float(free.frf.attenuation_db[:, 2].min())
     free_ok = bool(free.discrete_stable.all())
     k_rs = study.scheme("resonance-shifted-irc").gain_range.hi
+    # the thesis's premise (eq. 5.10 needs K > 1), each scheme with its own feed-through
+    prem = compare_schemes(
+        fam,
+        fs_hz=4000.0,
+        options={
+            "controller": study.tuning.controller,
+            "shift_gain": 2.0,
+            "delta_per_scheme": True,
+            "n_freq": 300 if ctx.quick else 1200,
+        },
+    )
+    prem_rows = []
+    for r in prem.schemes:
+        att = r.frf.attenuation_db.min(axis=0)
+        prem_rows.append(
+            [
+                r.controller.scheme,
+                float(r.controller.delta),
+                float(r.controller.shift_gain),
+                float(att[0]),
+                float(att[2]),
+                "stable" if r.stable_for_all_plants else "UNSTABLE",
+                "stable" if r.discrete_stable.all() else "UNSTABLE",
+            ]
+        )
+    prem_frac = prem.fraction_lower_T("modified-irc", "resonance-shifted-irc")
     frac_rs = study.fraction_lower_T("modified-irc", "resonance-shifted-irc")
     frac_std = study.fraction_lower_T("modified-irc", "standard-irc")
     gm, pm = margins_from_mu(study.mu)
@@ -109,6 +135,28 @@ def build(ctx: ReportContext) -> Section:
         "G<sub>rs</sub> = K G<sub>mod</sub> exactly, so for K &lt; 1 its loop is the smaller one; "
         "the thesis's ordering (eq. 5.10) assumes K &gt; 1, its K value is lost in the "
         "extraction. At K = 1 the two schemes are identical (tested).</p>"
+        "<p><b>The thesis's premise, K = 2</b>, each shifted scheme with its own "
+        "feed-through &Delta; = 1.2 &times; (&minus;max G<sub>x</sub>(0)) for its equivalent "
+        "plant (continuous-time loops; worst case over both plants):</p>"
+        + table_html(
+            [
+                "scheme",
+                "delta",
+                "K",
+                "mode 1 att. [dB]",
+                "mode 3 att. [dB]",
+                "continuous",
+                "4 kHz sampled",
+            ],
+            prem_rows,
+            fmt="{:.3g}",
+        )
+        + f"<p>Then the resonance-shifted scheme does improve mode 3 and the modified "
+        f"scheme's worst-case |T| is below it on {prem_frac:.0%} of 0&ndash;1000 Hz, as in "
+        "Figs 5.7b and 5.9 - but both shifted loops lose stability once the 4 kHz delay "
+        "and the Bessel filter are in the loop: the constant gain K feeds back the lightly "
+        "damped modes directly, and any phase lag at a resonance turns that stiffness into "
+        "negative damping. Their usable K is therefore far below 1 on a sampled target.</p>"
         f"<p>Chirp (Fig. 5.15 set-up: 3 V p-p, 0&ndash;1000 Hz on actuator 1), modified IRC: "
         f"rms reduction {tr.rms_reduction_db():.1f} dB, peak control voltage "
         f"{tr.peak_control_voltage:.2f} V (limit 200 V: "

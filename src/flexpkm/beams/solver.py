@@ -429,7 +429,9 @@ def solve_modes(
         Number of flexible modes wanted (>= 1); rigid-body modes are reported separately.
     options : mapping, optional
         ``rtol`` (Brent relative tolerance, default 1e-15), ``max_bisections``
-        (default 200), ``check_count`` (verify every root with the WW count, default True).
+        (default 200), ``check_count`` (verify every root with the WW count just below
+        and above it, at relative offsets from 1e-8 up to 1e-4 inside its bracket; default
+        True).
 
     Returns
     -------
@@ -540,13 +542,21 @@ def solve_modes(
         else:
             root = float(brentq(f, lo, hi, xtol=1e-300, rtol=rtol, maxiter=500))
         if opts["check_count"]:
-            eps = 1e-7
-            below = J(max(lo, root * (1 - eps))) if root * (1 - eps) > lo else k - 1
-            above = J(min(hi, root * (1 + eps)))
-            if below != k - 1 or above != k:
+            # Count just below and above the root, inside the isolating bracket.  Close to
+            # a root the count is limited by rounding in the DSM (short, stiff segments give
+            # entries ~ EI / L_s^3 whose differences carry the small eigenvalue), so the
+            # offset grows from 1e-8 to 1e-4 until both counts are clear of that noise.
+            for eps in (1e-8, 1e-7, 1e-6, 1e-5, 1e-4):
+                p_lo, p_hi = root * (1 - eps), root * (1 + eps)
+                below = J(p_lo) if p_lo > lo else k - 1
+                above = J(p_hi) if p_hi < hi else k
+                if below == k - 1 and above == k:
+                    break
+            else:
                 raise RootCountError(
                     f"root {root:.17g} rad/s was meant to be natural frequency number {k} but "
-                    f"the Wittrick–Williams count gives {below} below and {above} above it"
+                    f"the Wittrick–Williams count gives {below} below and {above} above it "
+                    "(offsets 1e-8 ... 1e-4)"
                 )
         i = k - n_rigid - 1
         omegas[i] = root

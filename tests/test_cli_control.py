@@ -104,6 +104,7 @@ def test_ranges_file(tmp_path: Path) -> None:
             "UNSTABLE",
         ),
         (("--target-modes", "1.5"), "integers"),
+        (("--set", "tip.mass=0.02"), "--plant smartlink"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(args: tuple[str, ...], msg: str) -> None:

@@ -112,6 +112,8 @@ def register(app: typer.Typer) -> None:
             raise InputError(f"--target-modes must be integers, got {target_modes!r}")
         if plant_ranges is not None:
             plant = "ranges"
+        if set_ and plant != "smartlink":
+            raise InputError("--set applies to the smart-link model; use it with --plant smartlink")
         if plant == "table51":
             family = table51_family()
         elif plant == "ranges":

@@ -254,3 +254,32 @@ def test_embedded_portal_frame_and_cli_show() -> None:
     assert res.exit_code == 0 and '"kind": "frame"' in res.stdout
     bad = run_cli("model", "show", "portal_frame", "--set", "sections.beam.outer_diameter=-1")
     assert bad.exit_code == 2 and "outer_diameter" in bad.stderr
+
+
+def test_frame_model_docstring_example_loads(tmp_path: Path) -> None:
+    import flexpkm.models.frame as fm
+
+    doc = fm.__doc__ or ""
+    block = doc.split("::", 1)[1].split("References", 1)[0]
+    text = "\n".join(line[4:] for line in block.splitlines())
+    frame = load_frame(write(tmp_path, text))
+    assert frame.node_names == ("A", "B")
+    assert modal_analysis(assemble(frame), 2).rigid_modes == 0
+
+
+def test_global_theory_option_and_replace() -> None:
+    from dataclasses import replace
+
+    from tests.fem._helpers import member
+
+    timo = member(0.2, theory="timoshenko")
+    eb = member(0.2, theory="euler-bernoulli")
+    w_opt = modal_analysis(assemble(timo, options={"theory": "euler-bernoulli"}), 4).omega
+    np.testing.assert_allclose(w_opt, modal_analysis(assemble(eb), 4).omega, rtol=1e-12)
+    with pytest.raises(InputError, match="options\\['theory'\\]"):
+        assemble(timo, options={"theory": "rayleigh"})
+    j = Joint(0, 1, "universal", stiffness={"rx": 5.0}, damping=0.1)
+    j2 = replace(j, name="u1")
+    assert j2.stiffness == (5.0, 0.0) and j2.damping == (0.1, 0.1) and j2.label == "joint 'u1'"
+    with pytest.raises(InputError, match="one value per released dof"):
+        Joint(0, 1, "universal", stiffness=(1.0, 2.0, 3.0))

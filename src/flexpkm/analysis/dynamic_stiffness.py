@@ -45,7 +45,8 @@ CArray = NDArray[np.complex128]
 _LABELS = ("x", "y", "z", "rx", "ry", "rz")
 
 
-@dataclass(frozen=True)
+# eq=False: identity equality and hashing (fields hold numpy arrays)
+@dataclass(frozen=True, eq=False)
 class FRFResult:
     """Receptance matrix at an output point (frozen; arrays read-only).
 

@@ -129,7 +129,8 @@ def mac(phi_a: ArrayLike, phi_b: ArrayLike, weight: Any = None) -> Array:
     return readonly(np.nan_to_num(out))
 
 
-@dataclass(frozen=True)
+# eq=False: identity equality and hashing (fields hold numpy arrays)
+@dataclass(frozen=True, eq=False)
 class ModalResult:
     """Modes of an :class:`~flexpkm.fem.FEModel` (frozen; arrays read-only).
 

@@ -66,7 +66,8 @@ def _frame_axes(axis: Array, reference: Array | None) -> Array:
     return out
 
 
-@dataclass(frozen=True)
+# eq=False: identity equality and hashing (fields hold numpy arrays)
+@dataclass(frozen=True, eq=False)
 class FEModel:
     """Assembled, constrained frame model (frozen).
 

@@ -109,7 +109,8 @@ def _vec3(name: str, value: ArrayLike | None, default: tuple[float, float, float
     return check_array(name, default if value is None else value, shape=(3,))
 
 
-@dataclass(frozen=True)
+# eq=False: identity equality and hashing (fields hold numpy arrays)
+@dataclass(frozen=True, eq=False)
 class Element:
     """A straight prismatic member between two nodes, meshed into ``n_sub`` elements.
 
@@ -161,7 +162,8 @@ class Element:
         check_choice(f"{label} theory", self.theory, ("timoshenko", "euler-bernoulli"))
 
 
-@dataclass(frozen=True)
+# eq=False: identity equality and hashing (fields hold numpy arrays)
+@dataclass(frozen=True, eq=False)
 class PointMass:
     """A rigid body attached to a node: mass, inertia about its centre, centre offset.
 
@@ -211,7 +213,8 @@ class RigidLink:
     name: str = ""
 
 
-@dataclass(frozen=True)
+# eq=False: identity equality and hashing (fields hold numpy arrays)
+@dataclass(frozen=True, eq=False)
 class Joint:
     """A joint between node ``a`` and node ``b`` (coincident or offset).
 
@@ -334,7 +337,8 @@ def _tuple_of(name: str, items: Any, cls: type) -> tuple[Any, ...]:
     return out
 
 
-@dataclass(frozen=True)
+# eq=False: identity equality and hashing (fields hold numpy arrays)
+@dataclass(frozen=True, eq=False)
 class Frame:
     """A 3D frame structure (frozen).
 

@@ -36,7 +36,7 @@ Array = NDArray[np.float64]
 ShapeCallable = Callable[[NDArray[np.float64], int], Any]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class AssumedModeMatrices:
     """Modal matrices and shape integrals of ``n`` shape functions on a beam.
 

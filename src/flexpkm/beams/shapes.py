@@ -234,7 +234,7 @@ def shape_modes(
 # ---------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ShapeSweep:
     """Frequency parameters of one family over many mass ratios.
 

@@ -274,7 +274,7 @@ def _kinds_at(beam: Beam, omega: float) -> tuple[str, ...]:
 # ---------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class BeamModes:
     """Natural frequencies and mass-normalised mode shapes of a :class:`Beam`.
 

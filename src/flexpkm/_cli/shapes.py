@@ -35,7 +35,7 @@ def register(app: typer.Typer) -> None:
             typer.Option(
                 "--mass-ratio",
                 help="r = (m_platform + m_spindle)/(n m_link): value, comma list, "
-                "logspace:a:b:n or linspace:a:b:n (default: the model's r).",
+                "logspace:1e-3:1e2:200 or linspace:LO:HI:N (default: the model's r).",
             ),
         ] = None,
         rotary_inertia_ratio: Annotated[

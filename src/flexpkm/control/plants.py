@@ -398,7 +398,7 @@ def smartlink_family(
     if scales.size < 1:
         raise InputError("tip_mass_scales must hold at least one value")
     try:
-        from flexpkm.piezo import collocated_plant_data  # type: ignore[attr-defined,unused-ignore]
+        from flexpkm.piezo import collocated_plant_data
     except ImportError as exc:
         raise InputError(
             "the smart-link plant needs flexpkm.piezo.collocated_plant_data, which is not "

@@ -119,12 +119,16 @@ Euler–Bernoulli links the FE link modes converge to the exact fixed-pinned and
 frequencies as r → ∞ (a test checks this to 2·10<sup>-4</sup>), so the classification and the
 two solvers agree where they must.</p>
 <p><b>Where we do not, and why.</b> (1) Our first out-of-plane errors are much larger than the
-thesis's 14.9 % / 2.56 %: in the whole machine a link's spherical end drives a platform that the
-other two links also carry, and those links pivot freely about their revolute axes in their own
-planes, so their inertia loads the platform even as r → 0: the lowest out-of-plane family stays
-far below the fixed-free frequency (270 Hz at 205 GPa). The thesis's ANSYS model (CAD
-geometry, contact interfaces) and its FE frequencies are not available (only plotted), so the
-size of this effect there is unknown. (2) The mMT columns (0.40 m, 30 × 30 mm aluminium, an [E]
+thesis's 14.9 % / 2.56 %. The fixed-mass function treats each link as a cantilever carrying a
+third of the platform mass along its own out-of-plane direction. In the whole machine the lowest
+out-of-plane family is the platform's horizontal translation and yaw: a translation d loads link
+i out of plane only with the projection (a<sub>i</sub>·d)<sup>2</sup> (a<sub>i</sub> = revolute
+axis), which sums to 1.5 rather than 3 over the three links at Home, while the links loaded in
+their own planes pivot freely about their revolute joints and add their inertia to the
+platform. So the family stays well below the fixed-free frequency (270 Hz at 205 GPa) even as
+r → 0. The thesis's ANSYS model (CAD geometry, contact interfaces) and its FE frequencies are
+not available (only plotted), so we cannot tell how large this effect was there.
+(2) The mMT columns (0.40 m, 30 × 30 mm aluminium, an [E]
 estimate that reproduces Table 2.2's column mass) are compliant: column modes near 90 Hz couple
 with the platform modes and lower them further, and in the whole machine some in-plane modes
 mix with the columns (gaps in the black curves, pinned-mass winning where the spherical end is

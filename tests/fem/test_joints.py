@@ -262,3 +262,56 @@ def test_joint_damping_enters_c_only_on_the_released_coordinate() -> None:
     ev = np.linalg.eigvalsh(C)
     assert ev.min() > -1e-12 and np.count_nonzero(ev > 1e-9) == 1
     assert ev.max() == pytest.approx(0.7)
+
+
+def test_chained_slaves_resolve_like_a_single_constraint() -> None:
+    """Two revolutes stacked at one point (z then y) = one universal joint with axis z and
+    reference y; a rigid link of a rigid link = one rigid link."""
+    L = 0.3
+    z, y = np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 0.0])
+    X = np.array([[0.0, L, L, L, 2 * L], [0.0] * 5, [0.0] * 5])
+    els = (Element((0, 1), TUBE, STEEL, n_sub=4), Element((3, 4), TUBE, STEEL, n_sub=4))
+    stacked = Frame(
+        X,
+        elements=els,
+        supports=(Support(0),),
+        joints=(
+            Joint(1, 2, "revolute", axis=z, stiffness=300.0),
+            Joint(2, 3, "revolute", axis=y, stiffness=800.0),
+        ),
+    )
+    single = Frame(
+        X,
+        elements=els,
+        supports=(Support(0),),
+        joints=(
+            Joint(1, 3, "universal", axis=z, reference=y, stiffness={"rx": 300.0, "ry": 800.0}),
+        ),
+        rigid_links=(RigidLink(1, 2),),
+    )
+    w1 = modal_analysis(assemble(stacked), 8).omega
+    w2 = modal_analysis(assemble(single), 8).omega
+    np.testing.assert_allclose(w1, w2, rtol=1e-9)
+    # rigid links in series
+    m = 0.8
+    Y = np.array([[0.0, L, L + 0.05, L + 0.1], [0.0, 0.0, 0.02, 0.04], [0.0] * 4])
+    el = (Element((0, 1), TUBE, STEEL, n_sub=4),)
+    series = Frame(
+        Y,
+        elements=el,
+        supports=(Support(0),),
+        rigid_links=(RigidLink(2, 3), RigidLink(1, 2)),
+        point_masses=(PointMass(3, m, inertia=[1e-4, 2e-4, 3e-4]),),
+    )
+    direct = Frame(
+        Y,
+        elements=el,
+        supports=(Support(0),),
+        rigid_links=(RigidLink(1, 3), RigidLink(1, 2)),
+        point_masses=(PointMass(3, m, inertia=[1e-4, 2e-4, 3e-4]),),
+    )
+    np.testing.assert_allclose(
+        modal_analysis(assemble(series), 6).omega,
+        modal_analysis(assemble(direct), 6).omega,
+        rtol=1e-10,
+    )

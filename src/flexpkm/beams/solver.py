@@ -100,7 +100,10 @@ def _assemble(beam: Beam, omega: float, subdivide: int) -> tuple[Array, int, flo
             K[node + 1, node + 1] += (end.rotational_stiffness - w2 * end.rotary_inertia) * Lr / EIr
     free = [i for i in range(n) if i not in locked]
     j0 = int(np.sum(clamped_count(lam, d)))
-    return K[np.ix_(free, free)], j0, float(np.min(np.abs(d)))
+    # distance to a pole: only pieces past the first clamped-clamped frequency (4.73) have
+    # poles; below it d -> lam^4 / 6 is small without any pole
+    near = np.abs(d[lam > 4.0])
+    return K[np.ix_(free, free)], j0, float(np.min(near)) if near.size else math.inf
 
 
 def dynamic_stiffness(beam: Beam, omega: float, *, subdivide: int = 1) -> tuple[Array, int]:

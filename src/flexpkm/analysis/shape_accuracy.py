@@ -339,6 +339,12 @@ class ShapeAccuracyResult:
         for c, label in enumerate(self.candidates[target]):
             ax.semilogx(r, self.shape_freq_hz[target][c], "--", label=label)
         ax.semilogx(r, self.fe_freq_hz[target], "ko-", label="FE (whole machine)")
+        top = (
+            float(np.nanmax(self.fe_freq_hz[target]))
+            if np.any(np.isfinite(self.fe_freq_hz[target]))
+            else float(np.nanmax(self.shape_freq_hz[target]))
+        )
+        ax.set_ylim(0.0, 2.0 * top)  # far-off candidates leave the frame (as in Fig. 2.7)
         ax.set_xlabel("mass ratio r")
         ax.set_ylabel(f"{self.targets[target]} mode [Hz]")
         ax.grid(True, which="both", alpha=0.3)

@@ -213,3 +213,18 @@ def test_joint_dashpot_modal_share_tracks_direct_solution() -> None:
     # switched off, the modal model is undamped and its peak far higher
     plain = modal_analysis(fe, fe.n_dof, options={"discrete_damping": False})
     assert np.all(plain.zeta == 0.0)
+
+
+@settings(max_examples=8)
+@given(st.integers(0, 10_000), st.sampled_from([0.5, 3.0]))
+def test_stiffness_scaling_maps_the_frf(seed: int, s: float) -> None:
+    """Every stiffness times s: H_s(sqrt(s) w) = H(w) / s (same modal damping).
+
+    With the residual compliance, so that a tcp on a member decoupled from the lowest modes
+    (a clamped branch of the random tree) still has a non-trivial receptance."""
+    m1 = modal_analysis(assemble(random_frame(seed)), 8)
+    m2 = modal_analysis(assemble(random_frame(seed, e_scale=s)), 8)
+    w = np.linspace(0.1, 2.0, 9) * m1.omega[0]
+    H1 = frf_modal(m1, w, residual=True).H
+    H2 = frf_modal(m2, np.sqrt(s) * w, residual=True).H
+    np.testing.assert_allclose(H2 * s, H1, rtol=1e-7, atol=1e-9 * np.abs(H1).max())

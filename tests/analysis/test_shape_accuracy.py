@@ -115,3 +115,22 @@ def test_report_sections_quick(tmp_path: Path) -> None:
     assert "104.9" in s3.body_html and "157 Hz" in s3.body_html
     for name in (*s2.figures, *s3.figures):
         assert (tmp_path / name).stat().st_size > 1000
+
+
+def test_redundancy_frfs_same_tool_pose_other_joints() -> None:
+    from flexpkm.analysis.shape_accuracy import redundancy_frfs
+    from flexpkm.kinematics import resolve_configuration
+
+    model = load_model("prototype3")
+    pose = [0.005, 0.0, 0.30, 5.0, 0.0, 0.0]
+    w = 2 * np.pi * np.linspace(5.0, 400.0, 100)
+    res = redundancy_frfs(model, pose, [-15.0, 15.0], w, n_modes=12)
+    assert res.configurations == ("c=-15 deg", "c=15 deg")
+    a = resolve_configuration(model, pose=[*pose[:5], -15.0])
+    b = resolve_configuration(model, pose=[*pose[:5], 15.0])
+    np.testing.assert_allclose(a.state.pose[:5], b.state.pose[:5])  # same tool position/axis
+    assert np.max(np.abs(a.theta_deg - b.theta_deg)) > 5.0  # other joint configuration
+    # the roll redistributes the directional dynamic stiffness
+    assert not np.allclose(res.peak_amplitude[:, 0], res.peak_amplitude[:, 1], rtol=0.1)
+    with pytest.raises(InputError, match="rolls_deg"):
+        redundancy_frfs(model, pose, [])

@@ -62,6 +62,7 @@ __all__ = [
     "ShapeAccuracyResult",
     "classify_link_modes",
     "configuration_frfs",
+    "redundancy_frfs",
     "shape_function_accuracy",
 ]
 
@@ -536,9 +537,74 @@ def configuration_frfs(
         else check_array("omega", omega, ndim=1, lo=0.0, lo_open=True)
     )
     nm = check_int("n_modes", n_modes, lo=1)
+    return _frf_study(model, names, [machine_frame(model, n) for n in names], w, nm)
+
+
+def redundancy_frfs(
+    model: PKMModel,
+    pose: ArrayLike,
+    rolls_deg: ArrayLike,
+    omega: ArrayLike | None = None,
+    *,
+    n_modes: int = 30,
+) -> ConfigurationFRFs:
+    """Tool-tip FRFs of a redundant PKM for one tool pose and several roll angles.
+
+    The tool position and axis stay fixed while the roll about the tool axis (the
+    redundant coordinate ``c`` of a 6-dof machine used for 5-axis machining) changes the
+    joint-space configuration, and with it the dynamic stiffness.
+
+    Parameters
+    ----------
+    model : PKMModel
+    pose : (6,) array_like
+        Tool-tip pose ``(x, y, z [m], a, b, c [deg])``; ``c`` is replaced by each roll.
+    rolls_deg : (n,) array_like
+        Roll angles [deg].
+    omega : (n_freq,) array_like, optional
+        Angular frequencies [rad/s] (default 0–1000 Hz, 1000 points).
+    n_modes : int
+        Modes in the superposition.
+
+    Returns
+    -------
+    ConfigurationFRFs
+        One entry per roll, named ``"c=<roll> deg"``.
+
+    References
+    ----------
+    Thesis section 3.3.3, Figs 3.19–3.20 (three redundant configurations of one pose).
+    """
+    if not isinstance(model, PKMModel):
+        raise InputError(f"model must be a PKMModel, got {type(model).__name__}")
+    p = check_array("pose", pose, shape=(6,))
+    rolls = check_array("rolls_deg", rolls_deg, ndim=1)
+    if rolls.size == 0:
+        raise InputError("rolls_deg must contain at least one angle")
+    w = (
+        2.0 * np.pi * np.linspace(1.0, 1000.0, 1000)
+        if omega is None
+        else check_array("omega", omega, ndim=1, lo=0.0, lo_open=True)
+    )
+    nm = check_int("n_modes", n_modes, lo=1)
+    frames = []
+    for c in rolls:
+        q = np.array(p, dtype=float)
+        q[5] = float(c)
+        frames.append(machine_frame(model, pose=q))
+    names = tuple(f"c={float(c):g} deg" for c in rolls)
+    return _frf_study(model, names, frames, w, nm)
+
+
+def _frf_study(
+    model: PKMModel,
+    names: tuple[str, ...],
+    frames: list[MachineFrame],
+    w: Array,
+    nm: int,
+) -> ConfigurationFRFs:
     frfs, first, dom, ddir, peaks = [], [], [], [], []
-    for name in names:
-        mf = machine_frame(model, name)
+    for mf in frames:
         modal = modal_analysis(assemble(mf.frame), nm)
         frf = frf_modal(modal, w)
         mag = np.abs(np.diagonal(frf.H, axis1=0, axis2=1))  # (n_freq, 3)

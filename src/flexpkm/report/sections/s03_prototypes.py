@@ -62,7 +62,7 @@ def build(ctx: ReportContext) -> Section:
     """FRFs, dominant modes (Table 3.3 style) and peak variation (Fig. 3.16 style)."""
     from scipy.stats import spearmanr
 
-    from flexpkm.analysis.shape_accuracy import configuration_frfs
+    from flexpkm.analysis.shape_accuracy import configuration_frfs, redundancy_frfs
     from flexpkm.models import load_model
 
     n_f = 200 if ctx.quick else 1000
@@ -71,10 +71,23 @@ def build(ctx: ReportContext) -> Section:
     p2 = configuration_frfs(load_model("prototype2"), quick_names, omega)
     m3 = load_model("prototype3")
     p3 = configuration_frfs(m3, quick_names, omega)
-    figs = ("s03_p2_frf.png", "s03_p3_frf.png", "s03_p3_peaks.png")
+    rolls = (-15.0, 15.0) if ctx.quick else (-15.0, -5.0, 5.0, 15.0)
+    red_pose = (0.005, 0.0, 0.30, 5.0, 0.0, 0.0)
+    red = redundancy_frfs(m3, red_pose, rolls, omega)
+    figs = ("s03_p2_frf.png", "s03_p3_frf.png", "s03_p3_peaks.png", "s03_p3_roll.png")
     _frf_figure(p2, [(0, 0), (0, 1), (0, 2)], ctx.figure_path(figs[0]), "prototype II")
     _frf_figure(p3, [(0, 0), (2, 2)], ctx.figure_path(figs[1]), "prototype III")
     _peak_figure(p3, ctx.figure_path(figs[2]))
+    _frf_figure(red, [(0, 0), (1, 1)], ctx.figure_path(figs[3]), "prototype III, one pose")
+    rows_r = [
+        [
+            name,
+            float(red.first_mode_hz[k]),
+            float(red.dominant_hz[k]),
+            *(float(v) for v in red.peak_amplitude[:, k]),
+        ]
+        for k, name in enumerate(red.configurations)
+    ]
 
     rows2 = []
     for k, name in enumerate(p2.configurations):
@@ -168,6 +181,29 @@ dimensions and a modal damping of {zeta:.3f} ([E]), not from the thesis's contac
 models, so only the relative trends are comparable (as the thesis itself argues for its
 simplified FE model).</p>
 <img src="{figs[2]}" alt="Fig. 3.16 style">
+<h3>Prototype III: redundancy (section 3.3.3, Figs 3.19–3.20 style)</h3>
+<p>One tool pose (x, y, z = {red_pose[0]}, {red_pose[1]}, {red_pose[2]} m, tilt a =
+{red_pose[3]}°) with different roll angles c about the tool axis — the redundant coordinate of
+a 6-dof machine used for 5-axis machining
+(<code>flexpkm.analysis.shape_accuracy.redundancy_frfs</code>):</p>
+{
+        table_html(
+            [
+                "roll",
+                "first mode [Hz]",
+                "dominant peak [Hz]",
+                "peak |Hxx| [m/N]",
+                "peak |Hyy| [m/N]",
+                "peak |Hzz| [m/N]",
+            ],
+            rows_r,
+        )
+    }
+<p>The directional peak amplitudes change markedly with the roll angle (the chains turn
+relative to the fixed x, y axes), as the thesis reports for its three redundant
+configurations; in our nearly three-fold symmetric model the natural frequencies change far
+less than the amplitudes.</p>
+<img src="{figs[3]}" alt="Fig. 3.20 style">
 """
     return Section(TITLE, body, figs)
 

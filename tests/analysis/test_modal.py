@@ -10,6 +10,7 @@ eq. 11.4.4); MAC (Allemang 2003).
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -197,3 +198,19 @@ def test_group_energies_add_up_to_modal_energies(seed: int) -> None:
     # translational blocks are principal submatrices of M: non-negative forms (their sum is
     # not bounded by 1, the translation-rotation coupling of M is left out)
     assert np.all(direction >= -1e-12)
+
+
+def test_mode_plot_and_nodal_displacements(tmp_path: Path) -> None:
+    from flexpkm.fem import load_frame
+    from flexpkm.plotting import save_figure
+
+    fe = assemble(load_frame("portal_frame"))
+    modes = modal_analysis(fe, 3)
+    U = modes.nodal_displacements(0)
+    assert U.shape == (3, fe.n_mesh_nodes)
+    np.testing.assert_allclose(U[:, :5][:, [0, 4]], 0.0)  # clamped feet A and E
+    ax = modes.plot(0)
+    save_figure(ax.figure, tmp_path / "mode.png")
+    assert (tmp_path / "mode.png").stat().st_size > 0
+    with pytest.raises(InputError, match="mode must be in 0..2"):
+        modes.nodal_displacements(3)

@@ -235,6 +235,41 @@ class ModalResult:
             self.omega, self.zeta, self.shapes, B, Cp, name=self.fe.frame.name
         )
 
+    def nodal_displacements(self, mode: int) -> Array:
+        """Translations of every mesh node in flexible mode ``mode``, ``(3, n_mesh_nodes)`` [-]."""
+        if not 0 <= mode < self.n_modes:
+            raise InputError(f"mode must be in 0..{self.n_modes - 1}, got {mode!r}")
+        u = self.fe.expand(self.shapes[:, [mode]])[: 6 * self.fe.n_mesh_nodes, 0]
+        return readonly(u.reshape(-1, 6)[:, :3].T.copy())
+
+    def plot(self, mode: int = 0, ax: Any = None, *, scale: float | None = None) -> Any:
+        """3D line plot of the undeformed frame (grey) and flexible mode ``mode``.
+
+        ``scale`` multiplies the mass-normalised shape; by default the largest nodal
+        translation is drawn as 10 % of the frame's size.
+        """
+        from flexpkm.plotting import new_figure
+
+        if ax is None:
+            _, ax = new_figure(subplot_kw={"projection": "3d"})
+        X = self.fe.coordinates
+        U = self.nodal_displacements(mode)
+        size = float(np.ptp(X, axis=1).max()) or 1.0
+        umax = float(np.abs(U).max())
+        k = scale if scale is not None else (0.1 * size / umax if umax > 0 else 0.0)
+        Y = X + k * U
+        for a, b in self.fe.element_nodes:
+            ax.plot(*X[:, [a, b]], color="0.75", lw=1.0)
+            ax.plot(*Y[:, [a, b]], color="C0", lw=1.5)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+        ax.set_title(
+            f"mode {mode + 1}: {self.freq_hz[mode]:.1f} Hz "
+            f"({self.dominant_group[mode]}, {self.dominant_direction[mode]})"
+        )
+        return ax
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (what ``flexpkm modes --json`` prints)."""
         return {

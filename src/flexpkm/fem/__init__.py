@@ -6,6 +6,24 @@ Build a :class:`Frame` (nodes, :class:`Element` members, :class:`PointMass` bodi
 Modal and harmonic analysis live in :mod:`flexpkm.analysis.modal` and
 :mod:`flexpkm.analysis.dynamic_stiffness`.
 
+Example
+-------
+>>> import numpy as np
+>>> from flexpkm.fem import Element, Frame, Material, OutputPoint, Support, assemble
+>>> from flexpkm.fem import circular_tube
+>>> from flexpkm.analysis.modal import modal_analysis
+>>> frame = Frame(np.array([[0.0, 0.23], [0.0, 0.0], [0.0, 0.0]]),
+...               elements=(Element((0, 1), circular_tube(0.016, 0.012),
+...                                 Material(200e9, 7850.0), theory="euler-bernoulli"),),
+...               supports=(Support(0),), outputs=(OutputPoint("tip", 1),))
+>>> modes = modal_analysis(assemble(frame), 2)
+>>> round(float(modes.freq_hz[0]), 1)  # cantilever, beta L = 1.8751
+267.0
+
+Conventions: dofs ``ux uy uz rx ry rz`` per node in global axes; an element's local y is
+the component of its ``reference`` vector normal to the member (default global z, or
+global x for near-vertical members); joints release dofs in their own frame (x = axis).
+
 References
 ----------
 Thesis ch. 3.2.2 (whole-machine FE models), ch. 6.2 (joint compliance).

@@ -409,10 +409,9 @@ def modal_analysis(
         if n_flex < 1:
             raise InputError(f"the model has no flexible modes ({n_rigid} rigid of {n} dofs)")
         k = n_rigid + n_flex
-        if k >= n - 1:
-            lam_all, vec_all = sla.eigh(K.toarray(), M.toarray())
-            lam, vec = lam_all[:k], vec_all[:, :k]
-            checked = False
+        if k >= n - 2:  # (almost) the whole spectrum: dense, every eigenvalue returned
+            lam, vec = _dense_shift_invert(K, M, -1e-4 * lam_scale, k)
+            checked = True
         else:
             sigma = -1e-4 * lam_scale
             lam, vec, checked = _solve_checked(

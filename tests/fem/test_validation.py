@@ -283,3 +283,23 @@ def test_global_theory_option_and_replace() -> None:
     assert j2.stiffness == (5.0, 0.0) and j2.damping == (0.1, 0.1) and j2.label == "joint 'u1'"
     with pytest.raises(InputError, match="one value per released dof"):
         Joint(0, 1, "universal", stiffness=(1.0, 2.0, 3.0))
+
+
+@given(st.integers(-50, 50), st.sampled_from(["element", "support", "mass", "joint", "output"]))
+def test_any_bad_node_reference_is_an_input_error(node: int, where: str) -> None:
+    valid = 0 <= node < 2
+    build = {
+        "element": lambda: Frame(X2, elements=(Element((0, node), TUBE, STEEL),)),
+        "support": lambda: two_node(supports=(Support(node),)),
+        "mass": lambda: two_node(point_masses=(PointMass(node, 1.0),)),
+        "joint": lambda: two_node(joints=(Joint(1 - (node == 1), node, "fixed"),)),
+        "output": lambda: two_node(outputs=(OutputPoint("p", node),)),
+    }[where]
+    if valid:
+        try:
+            build()
+        except InputError as exc:  # only legitimate refusals of valid ids
+            assert "zero length" in str(exc) or "different nodes" in str(exc)
+    else:
+        with pytest.raises(InputError, match=f"unknown node {node}"):
+            build()

@@ -345,3 +345,26 @@ def test_very_short_segments() -> None:
     modes = solve_modes(stepped, 6)
     mats = assumed_mode_matrices(modes)
     np.testing.assert_allclose(mats.mass, np.eye(6), atol=1e-9)
+
+
+def test_extended_precision_count_agrees_and_rescues_tiny_segments() -> None:
+    from flexpkm.beams.solver import _count_mp
+
+    # on ordinary beams the extended-precision count equals the double one
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        segs = tuple(Segment(*rng.uniform(0.3, 3.0, 3)) for _ in range(int(rng.integers(1, 4))))
+        beam = Beam(segs, E(5.0, math.inf, 0.3, 0.0), E(0.0, 0.0, 0.2, 0.05))
+        for w in rng.uniform(0.1, 300.0, 10):
+            assert _count_mp(beam, float(w)) == count_below(beam, float(w))
+    # a 0.6 um segment in a 0.16 m beam (double-precision count hopeless: (L/L_s)^3 ~ 1e16)
+    # solves with every root counted, and the frequencies approach those without it
+    tip = E.with_mass(0.0132, 7.6e-7)
+    for ls in (6e-7, 6e-8):
+        segs = (Segment(0.05, 20.0, 0.5), Segment(0.06, 40.0, 1.2), Segment(ls, 20.0, 0.5),
+                Segment(0.05, 40.0, 1.2))  # fmt: skip
+        modes = solve_modes(Beam(segs, E.fixed(), tip), 4)
+        ref = solve_modes(
+            Beam((segs[0], segs[1], Segment(0.05 + ls, 40.0, 1.2)), E.fixed(), tip), 4
+        )
+        np.testing.assert_allclose(modes.omega, ref.omega, rtol=30 * ls / 0.16)

@@ -124,6 +124,100 @@ def dynamic_stiffness(beam: Beam, omega: float, *, subdivide: int = 1) -> tuple[
     return K, j0
 
 
+#: Stiffness contrast above which counts are taken in extended precision (see count_below).
+_MP_CONTRAST = 1e8
+
+
+def _contrast(beam: Beam) -> float:
+    """Largest non-dimensional segment stiffness ``(EI_s / EI_max) (L / L_s)^3``."""
+    Lr, EIr = _scales(beam)
+    return max((s.EI / EIr) * (Lr / s.length) ** 3 for s in beam.segments)
+
+
+def _count_mp(beam: Beam, omega: float) -> int:
+    """Wittrick–Williams count in extended precision (mpmath) with an LDL^T sign count.
+
+    For beams with very short segments the DSM entries ~ EI / L_s^3 dwarf the physical
+    small eigenvalues, which double precision then loses; the working precision here is
+    raised by the number of digits lost.
+    """
+    import mpmath  # type: ignore[import-untyped]
+
+    Lr, EIr = _scales(beam)
+    lam_f = _betas(beam, omega) * np.array([s.length for s in beam.segments])
+    lost = math.log10(max(_contrast(beam), 1.0)) + 4.0 * max(0.0, -math.log10(lam_f.min()))
+    with mpmath.workdps(30 + int(lost)):
+        mpf = mpmath.mpf
+        w = mpf(omega)
+        ns = beam.n_segments
+        n = 2 * (ns + 1)
+        K = [[mpf(0) for _ in range(n)] for _ in range(n)]
+        j0 = 0
+        for i, seg in enumerate(beam.segments):
+            lam = (
+                mpmath.sqrt(w)
+                * (mpf(seg.mass_per_length) / mpf(seg.EI)) ** mpf(0.25)
+                * mpf(seg.length)
+            )
+            C, S, Ch, Sh = mpmath.cos(lam), mpmath.sin(lam), mpmath.cosh(lam), mpmath.sinh(lam)
+            d = 1 - C * Ch
+            f1 = lam**3 * (C * Sh + S * Ch) / d
+            f2 = lam**2 * S * Sh / d
+            f3 = -(lam**3) * (S + Sh) / d
+            f4 = lam**2 * (Ch - C) / d
+            f5 = lam * (S * Ch - C * Sh) / d
+            f6 = lam * (Sh - S) / d
+            a = mpf(seg.EI) / mpf(EIr)
+            rho = mpf(Lr) / mpf(seg.length)
+            c3, c2, c1 = a * rho**3, a * rho**2, a * rho
+            blk = [
+                [c3 * f1, c2 * f2, c3 * f3, c2 * f4],
+                [c2 * f2, c1 * f5, -c2 * f4, c1 * f6],
+                [c3 * f3, -c2 * f4, c3 * f1, -c2 * f2],
+                [c2 * f4, c1 * f6, -c2 * f2, c1 * f5],
+            ]
+            for r_ in range(4):
+                for c_ in range(4):
+                    K[2 * i + r_][2 * i + c_] += blk[r_][c_]
+            ii = int(mpmath.floor(lam / mpmath.pi))
+            sgn = 1 if d > 0 else (-1 if d < 0 else 0)
+            j0 += ii - (1 - (1 - 2 * (ii % 2)) * sgn) // 2
+        w2 = w * w
+        locked = set()
+        for node, end in ((0, beam.left), (n - 2, beam.right)):
+            if end.w_locked:
+                locked.add(node)
+            else:
+                K[node][node] += (
+                    (mpf(end.translational_stiffness) - w2 * mpf(end.mass)) * mpf(Lr) ** 3 / EIr
+                )
+            if end.theta_locked:
+                locked.add(node + 1)
+            else:
+                K[node + 1][node + 1] += (
+                    (mpf(end.rotational_stiffness) - w2 * mpf(end.rotary_inertia)) * mpf(Lr) / EIr
+                )
+        free = [i for i in range(n) if i not in locked]
+        A = [[K[i][j] for j in free] for i in free]
+        # LDL^T without pivoting: the number of negative pivots is the number of negative
+        # eigenvalues (Sylvester); the matrix is banded, so only nearby rows are updated
+        m = len(A)
+        neg = 0
+        for k in range(m):
+            p = A[k][k]
+            if p < 0:
+                neg += 1
+            if p == 0:
+                p = mpf(10) ** (-(mpmath.mp.dps - 5))
+            for i in range(k + 1, min(m, k + 4)):
+                f = A[i][k] / p
+                if f == 0:
+                    continue
+                for j in range(k + 1, min(m, k + 4)):
+                    A[i][j] -= f * A[k][j]
+        return int(j0 + neg)
+
+
 def count_below(beam: Beam, omega: float) -> int:
     """Wittrick–Williams count: number of natural frequencies below ``omega`` [rad/s].
 
@@ -131,7 +225,8 @@ def count_below(beam: Beam, omega: float) -> int:
     clamped–clamped frequency of a segment the DSM entries are huge and its small
     eigenvalues inaccurate, so there the count is taken on the same beam with every
     segment cut into two or three pieces (the count is invariant under subdivision; the
-    poles move).
+    poles move).  Beams with very short, stiff segments (non-dimensional segment stiffness
+    ``(EI_s / EI_max) (L / L_s)^3 > 1e8``) are counted in extended precision (mpmath).
 
     References
     ----------
@@ -139,6 +234,8 @@ def count_below(beam: Beam, omega: float) -> int:
     """
     if omega <= 0.0:
         return 0
+    if _contrast(beam) > _MP_CONTRAST:
+        return _count_mp(beam, omega)
     for sub in (1, 2, 3):
         K, j0, dmin = _assemble(beam, omega, sub)
         if dmin > 1e-4:

@@ -645,13 +645,19 @@ def solve_modes(
             # Count just below and above the root, inside the isolating bracket.  Close to
             # a root the count is limited by rounding in the DSM (short, stiff segments give
             # entries ~ EI / L_s^3 whose differences carry the small eigenvalue), so the
-            # offset grows from 1e-8 to 1e-4 until both counts are clear of that noise.
+            # offset grows from 1e-8 to 1e-4 until both counts are clear of that noise
+            # (or the count is redone in extended precision, which resolves it at 1e-8).
             for eps in (1e-8, 1e-7, 1e-6, 1e-5, 1e-4):
                 p_lo, p_hi = root * (1 - eps), root * (1 + eps)
                 below = J(p_lo) if p_lo > lo else k - 1
                 above = J(p_hi) if p_hi < hi else k
                 if below == k - 1 and above == k:
                     break
+                if eps == 1e-8:
+                    below = _count_mp(beam, p_lo) if p_lo > lo else k - 1
+                    above = _count_mp(beam, p_hi) if p_hi < hi else k
+                    if below == k - 1 and above == k:
+                        break
             else:
                 raise RootCountError(
                     f"root {root:.17g} rad/s was meant to be natural frequency number {k} but "

@@ -530,8 +530,9 @@ def solve_modes(
     options : mapping, optional
         ``rtol`` (Brent relative tolerance, default 1e-15), ``max_bisections``
         (default 200), ``check_count`` (verify every root with the WW count just below
-        and above it, at relative offsets from 1e-8 up to 1e-4 inside its bracket; default
-        True).
+        and above it: at relative offsets of 1e-8, re-counted in extended precision if the
+        double-precision count is noisy there, then up to 1e-4 inside its bracket;
+        default True).
 
     Returns
     -------

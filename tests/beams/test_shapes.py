@@ -191,3 +191,28 @@ def test_mass_ratio_validation_fuzz(values: list[float]) -> None:
     else:
         with pytest.raises(InputError, match="mass_ratios"):
             shape_sweep("fixed-mass", values, 1)
+
+
+def test_mass_families_satisfy_closed_form_frequency_equations() -> None:
+    # Derived by hand from w = A sin bx + B sinh bx (pinned: w(0) = w''(0) = 0) with
+    # w''(L) = 0 and EI w'''(L) = -omega^2 M w(L):
+    #   sin(l) coth(l) - cos(l) + 2 r l sin(l) = 0          (pinned-mass)
+    # and the cantilever with a tip mass (Blevins 1979, Table 8-1):
+    #   1 + cos(l) cosh(l) + r l (cos(l) sinh(l) - sin(l) cosh(l)) = 0   (fixed-mass)
+    r = np.array([0.01, 0.1, 1.0, 10.0, 100.0])
+    pm = shape_sweep("pinned-mass", r, 4).beta_l
+    fm = shape_sweep("fixed-mass", r, 4).beta_l
+
+    def g_pm(lam: np.ndarray, rr: np.ndarray) -> np.ndarray:
+        return np.sin(lam) / np.tanh(lam) - np.cos(lam) + 2 * rr * lam * np.sin(lam)
+
+    def g_fm(lam: np.ndarray, rr: np.ndarray) -> np.ndarray:
+        c, s, ch, sh = np.cos(lam), np.sin(lam), np.cosh(lam), np.sinh(lam)
+        return (1 + c * ch + rr * lam * (c * sh - s * ch)) / (ch * (1 + rr * lam))
+
+    rr = r[:, None]
+    for g, lam in ((g_pm, pm), (g_fm, fm)):
+        scale = 1 + 2 * rr * lam
+        assert np.all(np.abs(g(lam, rr)) / scale < 1e-11)
+        # and each is a simple root: the equation changes sign across it
+        assert np.all(g(lam * (1 - 1e-6), rr) * g(lam * (1 + 1e-6), rr) < 0)

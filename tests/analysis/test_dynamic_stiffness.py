@@ -220,11 +220,12 @@ def test_joint_dashpot_modal_share_tracks_direct_solution() -> None:
 def test_stiffness_scaling_maps_the_frf(seed: int, s: float) -> None:
     """Every stiffness times s: H_s(sqrt(s) w) = H(w) / s (same modal damping).
 
-    With the residual compliance, so that a tcp on a member decoupled from the lowest modes
-    (a clamped branch of the random tree) still has a non-trivial receptance."""
-    m1 = modal_analysis(assemble(random_frame(seed)), 8)
-    m2 = modal_analysis(assemble(random_frame(seed, e_scale=s)), 8)
+    Every mode is kept: a truncation inside a repeated pair would pick different vectors of
+    the pair's eigenspace in the two models."""
+    fe1, fe2 = assemble(random_frame(seed)), assemble(random_frame(seed, e_scale=s))
+    m1 = modal_analysis(fe1, fe1.n_dof)
+    m2 = modal_analysis(fe2, fe2.n_dof)
     w = np.linspace(0.1, 2.0, 9) * m1.omega[0]
-    H1 = frf_modal(m1, w, residual=True).H
-    H2 = frf_modal(m2, np.sqrt(s) * w, residual=True).H
+    H1 = frf_modal(m1, w).H
+    H2 = frf_modal(m2, np.sqrt(s) * w).H
     np.testing.assert_allclose(H2 * s, H1, rtol=1e-7, atol=1e-9 * np.abs(H1).max())

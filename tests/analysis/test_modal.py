@@ -83,11 +83,21 @@ def test_free_free_and_mechanisms_by_shift_invert() -> None:
 
 def test_repeated_frequencies_of_a_round_member_pass_the_check() -> None:
     """y/z bending pairs of a round tube are exactly degenerate; the Sturm shift must not
-    fall between the two members of a pair."""
+    fall between the two members of a pair, and by default a pair is never cut."""
     tube = circular_tube(0.02, 0.015)
+    fe = assemble(member(0.5, section=tube))
     for n in (1, 2, 3, 4, 5, 6, 7):  # cut the spectrum at every position of a pair
-        modes = modal_analysis(assemble(member(0.5, section=tube)), n, options=EIGSH)
-        assert modes.sturm_checked and modes.n_modes == n
+        for dense in (False, True):
+            opts = {"dense_below": 10_000 if dense else 0}
+            modes = modal_analysis(fe, n, options=opts)
+            assert modes.sturm_checked
+            w = modes.omega
+            assert modes.n_modes in (n, n + 1)
+            if modes.n_modes == n + 1:  # completed a pair cut at n
+                assert w[-1] - w[-2] <= 1e-6 * w[-1]
+            exact_n = modal_analysis(fe, n, options={**opts, "complete_clusters": False})
+            assert exact_n.n_modes == n
+            np.testing.assert_allclose(exact_n.omega, w[:n], rtol=1e-10)
 
 
 def test_mode_shapes_match_exact_beam_shapes_by_mac() -> None:

@@ -195,9 +195,9 @@ def test_bolted_joint_equals_continuous_member_and_stiff_bushing_tends_to_it() -
 
     def split(joint: Joint) -> np.ndarray:
         f = Frame(nodes, elements=els, joints=(joint,), supports=(Support(0),))
-        return modal_analysis(assemble(f), 6).omega
+        return modal_analysis(assemble(f), 6).omega[:6]  # (a pair may complete to 7)
 
-    w0 = modal_analysis(assemble(cont), 6).omega
+    w0 = modal_analysis(assemble(cont), 6).omega[:6]
     np.testing.assert_allclose(split(Joint(1, 2, "bolted")), w0, rtol=1e-10)
     soft = split(Joint(1, 2, "bushing", stiffness=1e6))
     # 1e10: stiff but still far from round-off trouble (springs of 1e12+ behave like

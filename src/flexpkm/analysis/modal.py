@@ -44,7 +44,19 @@ _OPTIONS: dict[str, Any] = {
     "dense_below": 300,  # use dense eigh for models with fewer dofs (exact, fast)
     "tol": 0.0,  # eigsh tolerance (0 = machine precision)
     "discrete_damping": True,  # add diag(Phi^T C Phi) / (2 omega) of joint/support dashpots
+    "complete_clusters": True,  # never cut a repeated eigenvalue: extend n_modes over it
 }
+
+#: Relative gap below which two eigenvalues count as one repeated eigenvalue.
+_CLUSTER_RTOL = 1e-6
+
+
+def _cluster_end(lam: Array, k: int) -> int:
+    """Smallest ``k' >= k`` such that ``lam[k'-1]`` and ``lam[k']`` are separated (or the end)."""
+    j = k
+    while j < lam.size and lam[j] - lam[j - 1] <= _CLUSTER_RTOL * max(abs(lam[j]), 1e-300):
+        j += 1
+    return j
 
 
 def _lambda_scale(fe: FEModel) -> float:
@@ -334,7 +346,8 @@ def modal_analysis(
         Assembled model (:func:`flexpkm.fem.assemble`).
     n_modes : int
         Number of flexible modes (rigid-body/mechanism modes come in addition); capped
-        at the number of available flexible modes.
+        at the number of available flexible modes, and raised by one or two when the cut
+        falls inside a repeated eigenvalue (option ``complete_clusters``).
     zeta : float or array_like, optional
         Modal damping ratio(s) [-]; default the frame's ``zeta``.
     rayleigh : (alpha, beta), optional
@@ -347,7 +360,10 @@ def modal_analysis(
         ~0.1 Hz), ``sturm``
         (``"auto"``/``"sparse"``/``"dense"``), ``dense_below`` (dense ``eigh`` below this many
         dofs, 300), ``tol`` (``eigsh`` tolerance), ``discrete_damping`` (True: add the
-        modal share ``phi_rᵀ C phi_r / (2 omega_r)`` of joint and support dashpots).
+        modal share ``phi_rᵀ C phi_r / (2 omega_r)`` of joint and support dashpots),
+        ``complete_clusters`` (True: when the cut after ``n_modes`` falls inside a repeated
+        eigenvalue — the pairs of symmetric machines — return the whole cluster, so that
+        truncated modal sums such as the FRF do not depend on an arbitrary basis of it).
 
     Returns
     -------
@@ -381,17 +397,19 @@ def modal_analysis(
     dense = n <= int(opts["dense_below"])
     if dense:
         n_rigid_s = sturm_count(K, M, lam_rigid, method=sturm_method)
-        hi = min(n, n_rigid_s + n_req + 1)  # +1 for the gap check
+        hi = min(n, n_rigid_s + n_req + 4)  # extra pairs for the gap check and clusters
         lam_all, vec_all = _dense_shift_invert(K, M, -1e-4 * lam_scale, hi)
         n_rigid = int(np.count_nonzero(lam_all < lam_rigid))
         if n_rigid != n_rigid_s:
             raise RootCountError(f"rigid-mode count: eigh found {n_rigid}, Sturm count {n_rigid_s}")
         n_flex = min(n_req, n - n_rigid)
-        lam = lam_all[: n_rigid + n_flex]
-        vec = vec_all[:, : n_rigid + n_flex]
+        k = n_rigid + n_flex
+        if opts["complete_clusters"]:
+            k = _cluster_end(lam_all, k)
+        lam = lam_all[:k]
+        vec = vec_all[:, :k]
         checked = False
         if opts["check"]:
-            k = n_rigid + n_flex
             if k < lam_all.size and lam_all[k] - lam_all[k - 1] > 1e-6 * abs(lam_all[k]):
                 shift = 0.5 * (lam_all[k - 1] + lam_all[k])
                 count = sturm_count(K, M, shift, method=sturm_method)
@@ -410,12 +428,21 @@ def modal_analysis(
             raise InputError(f"the model has no flexible modes ({n_rigid} rigid of {n} dofs)")
         k = n_rigid + n_flex
         if k >= n - 2:  # (almost) the whole spectrum: dense, every eigenvalue returned
-            lam, vec = _dense_shift_invert(K, M, -1e-4 * lam_scale, k)
+            lam, vec = _dense_shift_invert(K, M, -1e-4 * lam_scale, n)
+            end = _cluster_end(lam, k) if opts["complete_clusters"] else k
+            lam, vec = lam[:end], vec[:, :end]
             checked = True
         else:
             sigma = -1e-4 * lam_scale
             lam, vec, checked = _solve_checked(
-                K, M, k, sigma, float(opts["tol"]), bool(opts["check"]), sturm_method
+                K,
+                M,
+                k,
+                sigma,
+                float(opts["tol"]),
+                bool(opts["check"]),
+                sturm_method,
+                bool(opts["complete_clusters"]),
             )
     lam = np.asarray(lam, float)
     vec = np.asarray(vec, float)
@@ -488,30 +515,44 @@ def _dense_shift_invert(K: Any, M: Any, sigma: float, k: int) -> tuple[Array, Ar
 
 
 def _solve_checked(
-    K: Any, M: Any, k: int, sigma: float, tol: float, check: bool, sturm_method: str
+    K: Any,
+    M: Any,
+    k: int,
+    sigma: float,
+    tol: float,
+    check: bool,
+    sturm_method: str,
+    complete: bool = True,
 ) -> tuple[Array, Array, bool]:
     """``k`` lowest eigenpairs by shift-invert Lanczos, verified by a Sturm count.
 
     A few extra pairs are computed so that the check shift can sit in a gap of the
     spectrum at or above the k-th eigenvalue (repeated eigenvalues of symmetric machines
-    straddle any shift placed just above the k-th one).
+    straddle any shift placed just above the k-th one).  With ``complete`` the pairs up to
+    that gap are returned (a repeated eigenvalue is never cut).
     """
     n = K.shape[0]
     extra = max(3, k // 4)
     for attempt in range(3):
         ks = min(n - 2, k + extra)
         lam, vec = _eigsh(K, M, ks, sigma, tol)
-        if not check:
-            return lam[:k], vec[:, :k], False
+        end = _cluster_end(lam, k) if complete else k
+        if not check and end < ks:
+            return lam[:end], vec[:, :end], False
         count = -1
         for j in range(k - 1, ks - 1):
             lo, hi = lam[j], lam[j + 1]
-            if hi - lo > 1e-6 * max(abs(hi), 1e-300):
+            if hi - lo > _CLUSTER_RTOL * max(abs(hi), 1e-300):
                 shift = 0.5 * (lo + hi)
                 count = sturm_count(K, M, shift, method=sturm_method)
                 if count == j + 1:
-                    return lam[:k], vec[:, :k], True
+                    return lam[:end], vec[:, :end], True
                 break
+        if not check:  # a cluster runs past the computed pairs: ask for more
+            extra *= 3
+            if ks >= n - 2:
+                return lam[:end], vec[:, :end], False
+            continue
         if count < 0 and ks < n - 2:  # no gap found among the extra pairs: ask for more
             extra *= 3
             continue

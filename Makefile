@@ -5,6 +5,9 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip --disable-pip-version-check -q
 export MPLBACKEND := Agg
+# Small dense eigen-solves dominate; threaded BLAS only oversubscribes a 2-core machine.
+export OPENBLAS_NUM_THREADS := 1
+export OMP_NUM_THREADS := 1
 
 .PHONY: all venv install install-test report test lint typecheck pytest bench clean
 

@@ -141,7 +141,7 @@ def _count_mp(beam: Beam, omega: float) -> int:
     small eigenvalues, which double precision then loses; the working precision here is
     raised by the number of digits lost.
     """
-    import mpmath  # type: ignore[import-untyped]
+    import mpmath
 
     Lr, EIr = _scales(beam)
     lam_f = _betas(beam, omega) * np.array([s.length for s in beam.segments])

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, TypeAlias
+from typing import Any, TypeAlias
 
 import numpy as np
 import scipy.linalg as sla
@@ -28,9 +28,6 @@ from flexpkm._validation import check_no_kwargs, check_options, readonly
 from flexpkm.errors import InputError
 from flexpkm.fem.elements import element_matrices, rotation_matrices, transform_to_global
 from flexpkm.fem.frame import DOF_NAMES, Frame
-
-if TYPE_CHECKING:  # pragma: no cover
-    from flexpkm.systems import SecondOrderSystem
 
 __all__ = ["FEModel", "assemble"]
 
@@ -213,32 +210,6 @@ class FEModel:
         rows = [self.dof_index(node, d) for d in dofs]
         out: Sparse = sp.csr_matrix(self.T[rows, :])
         return out
-
-    def to_system(
-        self, inputs: Sequence[str] | str = "tcp", outputs: Sequence[str] | str | None = None
-    ) -> SecondOrderSystem:
-        """A :class:`flexpkm.systems.SecondOrderSystem` with forces at ``inputs`` and
-        displacements at ``outputs`` (output-point names; default collocated).
-
-        The discrete damping ``C`` of joints and supports is included; modal damping is
-        not (use :func:`flexpkm.analysis.modal.modal_analysis` and ``ModalSystem``).
-        """
-        from flexpkm.systems import SecondOrderSystem  # systems sits above fem: lazy
-
-        ins = [inputs] if isinstance(inputs, str) else list(inputs)
-        outs = ins if outputs is None else ([outputs] if isinstance(outputs, str) else outputs)
-        if not ins or not outs:
-            raise InputError("inputs and outputs must name at least one output point")
-        B = sp.vstack([self.point_matrix(n) for n in ins]).T.tocsr()
-        Cp = sp.vstack([self.point_matrix(n) for n in outs]).tocsr()
-        return SecondOrderSystem(
-            self.M,
-            self.K,
-            B.toarray(),
-            Cp.toarray(),
-            C=self.C if self.has_damping else None,
-            name=self.frame.name,
-        )
 
     def static_solve(self, f: ArrayLike) -> Array:
         """Solve ``K q = f`` [m] for generalised loads ``f`` ``(n_dof,)`` or ``(n_dof, k)``.

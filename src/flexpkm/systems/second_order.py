@@ -7,6 +7,7 @@ Thesis eq. (3.3) (direct harmonic solution of the FE equations).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -163,3 +164,35 @@ class SecondOrderSystem:
         b = np.vstack([np.zeros((n, self.n_in)), np.linalg.solve(m, self.B)])
         cc = np.hstack([self.Cp, self.Cv])
         return StateSpace(a, b, cc, name=self.name)
+
+
+def fe_system(
+    fe: Any, inputs: Sequence[str] | str = "tcp", outputs: Sequence[str] | str | None = None
+) -> SecondOrderSystem:
+    """The :class:`SecondOrderSystem` of an assembled FE model (``flexpkm.fem.FEModel``).
+
+    Forces act at the output points named in ``inputs`` and displacements are read at
+    ``outputs`` (default: collocated with the inputs); each point contributes its 3 (or 6)
+    dofs.  The discrete damping ``C`` of joints and supports is included; modal damping
+    is not (use :func:`flexpkm.analysis.modal.modal_analysis` and its ``to_system``).
+
+    Parameters
+    ----------
+    fe : flexpkm.fem.FEModel
+        Assembled frame model.
+    inputs, outputs : str or sequence of str
+        Output-point names of the frame.
+
+    References
+    ----------
+    Thesis eq. (3.3).
+    """
+    ins = [inputs] if isinstance(inputs, str) else list(inputs)
+    outs = ins if outputs is None else ([outputs] if isinstance(outputs, str) else list(outputs))
+    if not ins or not outs:
+        raise InputError("inputs and outputs must name at least one output point")
+    b = sp.vstack([fe.point_matrix(n) for n in ins]).T.toarray()
+    cp = sp.vstack([fe.point_matrix(n) for n in outs]).toarray()
+    return SecondOrderSystem(
+        fe.M, fe.K, b, cp, C=fe.C if fe.has_damping else None, name=fe.frame.name
+    )

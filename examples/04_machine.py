@@ -16,8 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from flexpkm.analysis.dynamic_stiffness import frf_modal
+from flexpkm.analysis.machine import configuration_frfs
 from flexpkm.analysis.modal import modal_analysis
-from flexpkm.analysis.shape_accuracy import configuration_frfs
 from flexpkm.fem import assemble
 from flexpkm.fem.pkm import machine_frame
 from flexpkm.kinematics import jacobians, machine_from_model, resolve_configuration

@@ -1,4 +1,4 @@
-"""Shape-function accuracy study (thesis section 2.2.2) and configuration FRFs (Table 3.3).
+"""Shape-function accuracy study (thesis section 2.2.2) and the report sections 2 and 3.
 
 References: the whole-machine FE link modes must converge to the exact single-link
 frequencies of ``flexpkm.beams`` (fixed-pinned out of plane, pinned-pinned in plane) when
@@ -16,11 +16,7 @@ import numpy as np
 import pytest
 
 from flexpkm.analysis.modal import modal_analysis
-from flexpkm.analysis.shape_accuracy import (
-    classify_link_modes,
-    configuration_frfs,
-    shape_function_accuracy,
-)
+from flexpkm.analysis.shape_accuracy import classify_link_modes, shape_function_accuracy
 from flexpkm.beams.shapes import LinkProperties, shape_sweep
 from flexpkm.errors import InputError
 from flexpkm.fem import assemble
@@ -86,23 +82,6 @@ def test_accuracy_study_bad_input() -> None:
         shape_function_accuracy(load_model("smartlink"), [1.0])
 
 
-def test_configuration_frfs_peaks() -> None:
-    model = load_model("prototype2")
-    w = 2 * np.pi * np.linspace(5.0, 600.0, 400)
-    res = configuration_frfs(model, ["Home", "AA"], w, n_modes=20)
-    assert res.configurations == ("Home", "AA")
-    for k, frf in enumerate(res.frfs):
-        mag = np.abs(np.diagonal(frf.H, axis1=0, axis2=1))
-        np.testing.assert_allclose(res.peak_amplitude[:, k], mag.max(axis=0))
-        # the dominant peak sits at a natural frequency (within the grid spacing)
-        spacing = (600.0 - 5.0) / 399
-        assert np.min(np.abs(frf.modes_hz - res.dominant_hz[k])) <= spacing
-        assert res.first_mode_hz[k] == pytest.approx(frf.modes_hz[0])
-    assert res.to_dict()["dominant_direction"] == list(res.dominant_direction)
-    with pytest.raises(InputError, match="no configurations"):
-        configuration_frfs(model, [])
-
-
 @pytest.mark.slow
 def test_report_sections_quick(tmp_path: Path) -> None:
     from flexpkm.report import ReportContext
@@ -115,22 +94,3 @@ def test_report_sections_quick(tmp_path: Path) -> None:
     assert "104.9" in s3.body_html and "157 Hz" in s3.body_html
     for name in (*s2.figures, *s3.figures):
         assert (tmp_path / name).stat().st_size > 1000
-
-
-def test_redundancy_frfs_same_tool_pose_other_joints() -> None:
-    from flexpkm.analysis.shape_accuracy import redundancy_frfs
-    from flexpkm.kinematics import resolve_configuration
-
-    model = load_model("prototype3")
-    pose = [0.005, 0.0, 0.30, 5.0, 0.0, 0.0]
-    w = 2 * np.pi * np.linspace(5.0, 400.0, 100)
-    res = redundancy_frfs(model, pose, [-15.0, 15.0], w, n_modes=12)
-    assert res.configurations == ("c=-15 deg", "c=15 deg")
-    a = resolve_configuration(model, pose=[*pose[:5], -15.0])
-    b = resolve_configuration(model, pose=[*pose[:5], 15.0])
-    np.testing.assert_allclose(a.state.pose[:5], b.state.pose[:5])  # same tool position/axis
-    assert np.max(np.abs(a.theta_deg - b.theta_deg)) > 5.0  # other joint configuration
-    # the roll redistributes the directional dynamic stiffness
-    assert not np.allclose(res.peak_amplitude[:, 0], res.peak_amplitude[:, 1], rtol=0.1)
-    with pytest.raises(InputError, match="rolls_deg"):
-        redundancy_frfs(model, pose, [])

@@ -62,7 +62,7 @@ def build(ctx: ReportContext) -> Section:
     """FRFs, dominant modes (Table 3.3 style) and peak variation (Fig. 3.16 style)."""
     from scipy.stats import spearmanr
 
-    from flexpkm.analysis.shape_accuracy import configuration_frfs, redundancy_frfs
+    from flexpkm.analysis.machine import configuration_frfs, redundancy_frfs
     from flexpkm.models import load_model
 
     n_f = 200 if ctx.quick else 1000
@@ -155,7 +155,7 @@ def build(ctx: ReportContext) -> Section:
 master's thesis we do not have) in the thesis configurations of Tables 3.1 and 3.2 (minus signs
 lost in the extraction reconstructed, [E]). Cartesian receptance at the tool tip by modal
 superposition (eq. 3.2, 30 modes, modal damping from the model file) over 0–1000 Hz
-(<code>flexpkm.analysis.shape_accuracy.configuration_frfs</code>).</p>
+(<code>flexpkm.analysis.machine.configuration_frfs</code>).</p>
 <img src="{figs[0]}" alt="prototype II FRFs">
 <h3>Prototype II: dominant mode per configuration (Table 3.3 style)</h3>
 {table_html(head2, rows2)}
@@ -185,7 +185,7 @@ simplified FE model).</p>
 <p>One tool pose (x, y, z = {red_pose[0]}, {red_pose[1]}, {red_pose[2]} m, tilt a =
 {red_pose[3]}°) with different roll angles c about the tool axis — the redundant coordinate of
 a 6-dof machine used for 5-axis machining
-(<code>flexpkm.analysis.shape_accuracy.redundancy_frfs</code>):</p>
+(<code>flexpkm.analysis.machine.redundancy_frfs</code>):</p>
 {
         table_html(
             [

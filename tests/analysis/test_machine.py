@@ -1,0 +1,49 @@
+"""Configuration and redundancy FRF studies (thesis Table 3.3, Figs 3.13–3.16, 3.19–3.20).
+
+References: the dominant peak must sit at a natural frequency of the same model, and the
+peak amplitudes must be the maxima of the returned direct receptances (recomputed here);
+the redundancy study must keep the tool pose and change the joint configuration (IK).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexpkm.analysis.machine import configuration_frfs, redundancy_frfs
+from flexpkm.errors import InputError
+from flexpkm.kinematics import resolve_configuration
+from flexpkm.models import load_model
+
+
+def test_configuration_frfs_peaks() -> None:
+    model = load_model("prototype2")
+    w = 2 * np.pi * np.linspace(5.0, 600.0, 400)
+    res = configuration_frfs(model, ["Home", "AA"], w, n_modes=20)
+    assert res.configurations == ("Home", "AA")
+    for k, frf in enumerate(res.frfs):
+        mag = np.abs(np.diagonal(frf.H, axis1=0, axis2=1))
+        np.testing.assert_allclose(res.peak_amplitude[:, k], mag.max(axis=0))
+        # the dominant peak sits at a natural frequency (within the grid spacing)
+        spacing = (600.0 - 5.0) / 399
+        assert np.min(np.abs(frf.modes_hz - res.dominant_hz[k])) <= spacing
+        assert res.first_mode_hz[k] == pytest.approx(frf.modes_hz[0])
+    assert res.to_dict()["dominant_direction"] == list(res.dominant_direction)
+    with pytest.raises(InputError, match="no configurations"):
+        configuration_frfs(model, [])
+
+
+def test_redundancy_frfs_same_tool_pose_other_joints() -> None:
+    model = load_model("prototype3")
+    pose = [0.005, 0.0, 0.30, 5.0, 0.0, 0.0]
+    w = 2 * np.pi * np.linspace(5.0, 400.0, 100)
+    res = redundancy_frfs(model, pose, [-15.0, 15.0], w, n_modes=12)
+    assert res.configurations == ("c=-15 deg", "c=15 deg")
+    a = resolve_configuration(model, pose=[*pose[:5], -15.0])
+    b = resolve_configuration(model, pose=[*pose[:5], 15.0])
+    np.testing.assert_allclose(a.state.pose[:5], b.state.pose[:5])  # same tool position/axis
+    assert np.max(np.abs(a.theta_deg - b.theta_deg)) > 5.0  # other joint configuration
+    # the roll redistributes the directional dynamic stiffness
+    assert not np.allclose(res.peak_amplitude[:, 0], res.peak_amplitude[:, 1], rtol=0.1)
+    with pytest.raises(InputError, match="rolls_deg"):
+        redundancy_frfs(model, pose, [])

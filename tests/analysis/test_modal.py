@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -18,9 +19,10 @@ import scipy.linalg as sla
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import flexpkm.analysis.modal as modal_module
 from flexpkm.analysis.modal import mac, modal_analysis, sturm_count
 from flexpkm.beams import Beam, EndCondition, Segment, solve_modes
-from flexpkm.errors import InputError
+from flexpkm.errors import InputError, RootCountError
 from flexpkm.fem import (
     Element,
     Frame,
@@ -53,15 +55,45 @@ def test_orthonormality_and_sturm_count_on_random_frames(seed: int, sparse: bool
     full = sla.eigh(fe.K.toarray(), fe.M.toarray(), eigvals_only=True)
     k = lam.size
     shift = 0.5 * (full[k - 1] + full[k])
-    if full[k] - full[k - 1] > 1e-6 * full[k]:
-        assert sturm_count(fe.K, fe.M, shift) == k
-        assert sturm_count(fe.K, fe.M, shift, method="dense") == k
+    # complete_clusters never cuts a repeated eigenvalue: the cut is always in a gap
+    assert full[k] - full[k - 1] > 1e-6 * full[k]
+    assert sturm_count(fe.K, fe.M, shift) == k
+    assert sturm_count(fe.K, fe.M, shift, method="dense") == k
     # rigid-body/mechanism count agrees with the dense spectrum
     # (round-off leaves zero modes near 1e-16 of the largest eigenvalue)
     assert modes.rigid_modes == int(np.sum(full < 1e-12 * full[-1]))
     np.testing.assert_allclose(
         modes.omega**2, full[modes.rigid_modes : k], rtol=1e-8, atol=1e-8 * full[k - 1]
     )
+
+
+def _dropping(solver: Any, j: int) -> Any:
+    """Wrap an eigensolver so that it silently loses its ``j``-th eigenpair."""
+
+    def wrapped(*args: Any, **kwargs: Any) -> tuple[np.ndarray, np.ndarray]:
+        lam, vec = solver(*args, **kwargs)
+        keep = np.delete(np.arange(lam.size), j)
+        return lam[keep], vec[:, keep]
+
+    return wrapped
+
+
+@pytest.mark.parametrize("dense", [False, True])
+def test_sturm_check_catches_a_missed_mode(monkeypatch: pytest.MonkeyPatch, dense: bool) -> None:
+    """An eigensolver that skips a mode must be caught by the Sturm count (the 'no mode
+    missed' guarantee), on the sparse Lanczos path and on the dense path."""
+    fe = assemble(random_frame(5))
+    opts = {"dense_below": 10_000 if dense else 0}
+    good = modal_analysis(fe, 6, options=opts)
+    assert good.sturm_checked
+    name = "_dense_shift_invert" if dense else "_eigsh"
+    monkeypatch.setattr(modal_module, name, _dropping(getattr(modal_module, name), 2))
+    with pytest.raises(RootCountError, match="Sturm count"):
+        modal_analysis(fe, 6, options=opts)
+    # with the check switched off the hole goes unnoticed (so the check is what caught it)
+    holed = modal_analysis(fe, 6, options={**opts, "check": False})
+    assert not holed.sturm_checked
+    assert holed.omega[2] > 1.01 * good.omega[2]
 
 
 @settings(max_examples=15)

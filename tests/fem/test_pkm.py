@@ -29,7 +29,7 @@ def test_every_configuration_builds_without_mechanisms(name: str) -> None:
         fe = assemble(mf.frame)
         modes = modal_analysis(fe, 6)
         assert modes.rigid_modes == 0  # supports + joints leave no mechanism
-        assert modes.sturm_checked or fe.n_dof <= 300
+        assert modes.sturm_checked
         fr = mf.frame
         # kinematic closure: link members have exactly the link length
         for i in range(1, model.n_chains + 1):

@@ -36,7 +36,6 @@ def machine(request: pytest.FixtureRequest):  # type: ignore[no-untyped-def]
 def _random_poses(machine, rng, n):  # type: ignore[no-untyped-def]
     """Poses around home: +-5 mm, +-8 mm in z, +-4 deg in every angle."""
     home = machine.home
-    d = np.concatenate([rng.uniform(-5e-3, 5e-3, 2), rng.uniform(-8e-3, 8e-3, 1)])
     for _ in range(n):
         d = np.concatenate(
             [rng.uniform(-5e-3, 5e-3, 2), rng.uniform(-8e-3, 8e-3, 1), rng.uniform(-0.07, 0.07, 3)]
@@ -44,10 +43,23 @@ def _random_poses(machine, rng, n):  # type: ignore[no-untyped-def]
         yield home + d
 
 
-def test_ik_fk_round_trip(machine) -> None:  # type: ignore[no-untyped-def]
+def _wide_poses(machine, rng, n):  # type: ignore[no-untyped-def]
+    """Poses over the workspace: +-30 mm in x, y, z, +-14 deg in every angle (many are
+    unreachable; the reachable ones must round-trip from the default FK guess)."""
+    for _ in range(n):
+        yield machine.home + np.concatenate(
+            [rng.uniform(-0.03, 0.03, 3), rng.uniform(-0.25, 0.25, 3)]
+        )
+
+
+@pytest.mark.parametrize("poses", ["near-home", "workspace"])
+def test_ik_fk_round_trip(machine, poses: str) -> None:  # type: ignore[no-untyped-def]
     rng = np.random.default_rng(3)
     done = 0
-    for pose in _random_poses(machine, rng, 25):
+    gen = (
+        _random_poses(machine, rng, 25) if poses == "near-home" else _wide_poses(machine, rng, 200)
+    )
+    for pose in gen:
         try:
             st_ik = inverse_kinematics(machine, pose)
         except ConfigurationError:

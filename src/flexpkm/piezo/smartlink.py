@@ -30,8 +30,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from flexpkm._validation import check_array, check_int, check_nonnegative, readonly
-from flexpkm.beams import Beam, BeamModes, EndCondition, Segment, count_below, solve_modes
-from flexpkm.errors import InputError, RootCountError
+from flexpkm.beams import Beam, BeamModes, EndCondition, Segment, solve_modes
+from flexpkm.errors import InputError
 from flexpkm.piezo.coefficients import actuator_coefficient, laminate_section, sensor_coefficient
 
 __all__ = [
@@ -165,36 +165,6 @@ def smartlink_beam(
         _base_condition(mdl.base.condition),
         EndCondition.with_mass(mass, inertia),
     )
-
-
-#: Relative offset of the Wittrick–Williams check around each root (see _solve_checked).
-_COUNT_OFFSET = 1e-4
-
-
-def _solve_checked(beam: Beam, n_modes: int, options: dict[str, Any] | None) -> BeamModes:
-    """``solve_modes`` with the root-count check done at +-1e-4 relative offsets.
-
-    The beams solver checks each root with counts at +-1e-10; on beams of several
-    segments (e.g. the 0.5 mm gaps between the embedded model's pairs) the
-    Wittrick–Williams count is unreliable that close to a root (its sign flips with
-    rounding, observed even at +-1e-6) although the roots are right: they agree with a
-    single-segment solve to 1e-15 and with an independent FE model to 1e-7.  Here every
-    root is checked against ``count_below`` at +-1e-4 instead (the smart link's modes are
-    far more than 1e-4 apart); a mismatch still raises RootCountError.
-    """
-    opts = {"check_count": False, **(options or {})}
-    modes = solve_modes(beam, n_modes, options=opts)
-    if opts["check_count"]:
-        return modes
-    for k, w in enumerate(modes.omega, start=modes.rigid_modes + 1):
-        below = count_below(beam, float(w) * (1 - _COUNT_OFFSET))
-        above = count_below(beam, float(w) * (1 + _COUNT_OFFSET))
-        if below != k - 1 or above != k:
-            raise RootCountError(
-                f"smart-link root {float(w):.12g} rad/s should be natural frequency {k} but "
-                f"the Wittrick–Williams count gives {below} below and {above} above it"
-            )
-    return modes
 
 
 def modal_zeta(model: Any, n_modes: int) -> NDArray[np.float64]:
@@ -420,11 +390,17 @@ def smartlink(
     merge : bool
         Merge identical neighbouring segments (see :func:`smartlink_beam`).
     options : dict, optional
-        Passed to :func:`flexpkm.beams.solve_modes`.
+        Passed to :func:`flexpkm.beams.solve_modes` (its Wittrick–Williams root-count
+        check, ``check_count``, is on by default).
 
     Returns
     -------
     SmartLink
+
+    Raises
+    ------
+    RootCountError
+        From :func:`flexpkm.beams.solve_modes` if a root disagrees with the count.
 
     References
     ----------
@@ -439,7 +415,7 @@ def smartlink(
         pzt_thickness_scale=pzt_thickness_scale,
         merge=merge,
     )
-    modes = _solve_checked(beam, n, options)
+    modes = solve_modes(beam, n, options=options)
     bm = mdl.beam
     ca, cs, act, sen = [], [], [], []
     for p in mdl.pzt:

@@ -269,8 +269,9 @@ def test_fig_4_8_infinite_horizon_differs_for_pair_2() -> None:
 def test_parameter_map_sweep() -> None:
     from flexpkm.analysis.controllability import controllability_sweep
 
+    # numpy values (np.float64 reprs are not TOML numbers) must work like a list
     sw = controllability_sweep(
-        "smartlink", [0.0, 1.0], parameter="pzt.3.center", values=[0.1215, 0.13, 0.14]
+        "smartlink", [0.0, 1.0], parameter="pzt.3.center", values=np.array([0.1215, 0.13, 0.14])
     )
     assert sw.state_index.shape == (3, 2, 3) and sw.output_index_all.shape == (3, 2)
     assert sw.omega.shape == (3, 2, 3)
@@ -279,6 +280,8 @@ def test_parameter_map_sweep() -> None:
     assert not np.allclose(sw.state_index[0, :, 2], sw.state_index[2, :, 2], rtol=0.1, atol=0)
     d = sw.to_dict()
     assert d["parameter"] == "pzt.3.center" and len(d["values"]) == 3
+    with pytest.raises(InputError, match="values"):
+        controllability_sweep("smartlink", [1.0], parameter="pzt.3.center", values=[math.nan])
     with pytest.raises(InputError, match="together"):
         controllability_sweep("smartlink", [1.0], parameter="pzt.3.center")
     from flexpkm.errors import ModelFileError

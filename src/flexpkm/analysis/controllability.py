@@ -561,8 +561,8 @@ def controllability_sweep(
     parameter : str, optional
         A ``--set`` key (``"pzt.3.center"``, ``"beam.thickness"``) swept over ``values``;
         the result is a map ``(n_values, n_scales, n_pairs)``.
-    values : iterable, optional
-        Values of ``parameter``.
+    values : iterable of float, optional
+        Values of ``parameter`` (finite reals; numpy arrays allowed).
     horizon : float, optional
         Gramian horizon [s] (``math.inf``: infinite); default the model's
         ``controllability.horizon``.
@@ -590,7 +590,12 @@ def controllability_sweep(
         raise InputError("tip_mass_scales must hold at least one value")
     if (parameter is None) != (values is None):
         raise InputError("parameter and values must be given together")
-    vals: Sequence[Any] = [math.nan] if values is None else list(values)
+    # plain Python floats: ``repr`` of a numpy scalar ("np.float64(0.1)") is no TOML value
+    vals: list[float] = (
+        [math.nan]
+        if values is None
+        else [float(v) for v in check_array("values", list(values), ndim=1)]
+    )
     if not vals:
         raise InputError("values must hold at least one value")
     base = load_model(model, kind="smartlink")

@@ -237,21 +237,59 @@ def _ab(link: object) -> tuple[np.ndarray, np.ndarray]:
     return a, b
 
 
-def test_fig_4_8_trends() -> None:
+def _fig_4_8_trends(idx: np.ndarray) -> list[bool]:
+    """The five Fig. 4.8 statements for indices ``(n_scales, 3)`` on scales 0, 1, ..., 10x:
+    pair 1 falls monotonically; pair 2 stays below its 0x value and is lower at 10x than
+    at 1x; pair 3 gains from 0x to 1x and then falls."""
+    return [
+        bool(np.all(np.diff(idx[:, 0]) < 0)),
+        bool(np.all(idx[1:, 1] < idx[0, 1])),
+        bool(idx[-1, 1] < idx[1, 1]),
+        bool(idx[1, 2] > idx[0, 2]),
+        bool(idx[-1, 2] < idx[1, 2]),
+    ]
+
+
+def test_fig_4_8_trends_with_tuned_settings() -> None:
     """Thesis Fig. 4.8 / section 4.3.2: pairs 1 and 2 lose controllability as the tip
-    mass grows, pair 3 gains from 0x to 1x — reproduced with the model file's [E]
-    horizon 0.05 s and output point L/4 (the thesis's values are lost)."""
+    mass grows, pair 3 gains from 0x to 1x.
+
+    NOTE: this checks a tuned outcome.  The thesis's horizon and output point are lost;
+    the model file's horizon 0.05 s and output point L/4 were *chosen* so that these
+    trends appear.  The test guards that the embedded settings still give them (a
+    regression test), it is not an independent check of the model; the window in which
+    the trends hold is pinned by ``test_fig_4_8_trends_window_of_the_tuned_settings``.
+    """
     from flexpkm.analysis.controllability import controllability_sweep
 
     scales = np.linspace(0.0, 10.0, 11)
     sw = controllability_sweep("smartlink", scales)
     assert sw.horizon == 0.05 and sw.position == pytest.approx(0.0405)
-    for idx in (sw.state_index[0], sw.output_index[0]):
-        assert np.all(np.diff(idx[:, 0]) < 0)  # pair 1 falls monotonically
-        assert np.all(idx[1:, 1] < idx[0, 1])  # pair 2 below its 0x value
-        assert idx[-1, 1] < idx[1, 1]  # and lower at 10x than at 1x
-        assert idx[1, 2] > idx[0, 2]  # pair 3 gains from 0x to 1x
-        assert idx[-1, 2] < idx[1, 2]  # then falls
+    assert _fig_4_8_trends(sw.state_index[0]) == [True] * 5
+    assert _fig_4_8_trends(sw.output_index[0]) == [True] * 5
+
+
+def test_fig_4_8_trends_window_of_the_tuned_settings() -> None:
+    """How narrow the tuning is (evidence for the model file's note): the state-index
+    trends need 0.03 s <= t <= 0.1 s (t = 0.02 s: pair 3 does not gain from 0x to 1x;
+    t = 0.2 s: pair 2 at 10x is not below 1x); the output-index trends hold at L/4 for any
+    horizon but fail at L/2 (pair 2) and at the tip (pairs 1 and 3)."""
+    from flexpkm.analysis.controllability import controllability_sweep
+
+    scales = np.linspace(0.0, 10.0, 11)
+    state = {
+        t: _fig_4_8_trends(controllability_sweep("smartlink", scales, horizon=t).state_index[0])
+        for t in (0.02, 0.03, 0.1, 0.2)
+    }
+    assert state[0.03] == state[0.1] == [True] * 5
+    assert state[0.02] == [True, True, True, False, True]
+    assert state[0.2] == [True, True, False, True, True]
+    out_inf = controllability_sweep("smartlink", scales, horizon=math.inf)
+    assert _fig_4_8_trends(out_inf.output_index[0]) == [True] * 5
+    mid = controllability_sweep("smartlink", scales, position=0.081)
+    assert _fig_4_8_trends(mid.output_index[0]) == [True, False, True, True, True]
+    tip = controllability_sweep("smartlink", scales, position=0.162)
+    assert _fig_4_8_trends(tip.output_index[0]) == [False, True, True, False, True]
 
 
 def test_fig_4_8_infinite_horizon_differs_for_pair_2() -> None:

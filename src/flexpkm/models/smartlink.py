@@ -136,7 +136,12 @@ class Sensor(ModelBase):
 
 
 class Controllability(ModelBase):
-    """Settings of the controllability analysis (thesis section 4.2)."""
+    """Settings of the controllability analysis (thesis section 4.2).
+
+    The thesis's values are lost.  The embedded ``smartlink`` model's horizon (0.05 s)
+    and output point (L/4) are tuned estimates [E], chosen so that Fig. 4.8's trends
+    appear; its model file says over which range of settings they hold.
+    """
 
     horizon: Annotated[float, Field(gt=0)] = math.inf
     """Gramian horizon t of eqs. (4.18)/(4.21) [s]; ``inf`` for the infinite horizon."""

@@ -36,3 +36,23 @@ def test_all_embedded_pkm_models_load() -> None:
         m = load_model(name)
         assert m.kinematics is not None and m.structure is not None
         assert m.configurations[0].name == "Home"
+
+
+@pytest.mark.parametrize("name", ["mmt", "prototype2", "prototype3", "portal_frame"])
+def test_every_estimated_value_says_how(name: str) -> None:
+    """Issue 3: dimensions the thesis does not give are recorded with a comment saying how
+    they were estimated.  Every ``[E]`` tag must come with an explanation on its line (the
+    comment or note text without the tag and punctuation, at least a few words)."""
+    import re
+    from importlib.resources import files
+
+    text = files("flexpkm.models").joinpath("data", f"{name}.toml").read_text()
+    bare = []
+    for k, line in enumerate(text.splitlines(), 1):
+        if "[E" not in line:
+            continue
+        comment = line.split("#", 1)[1] if "#" in line else line.split("=", 1)[-1]
+        words = re.findall(r"[A-Za-z]{2,}", comment.replace("[E]", ""))
+        if len(words) < 2:
+            bare.append(f"{name}.toml:{k}: {line.strip()}")
+    assert not bare, "[E] without an explanation:\n" + "\n".join(bare)

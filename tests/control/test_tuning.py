@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from scipy.optimize import minimize_scalar
 
 from flexpkm.control import (
     IRCController,
@@ -26,22 +27,53 @@ def _min_damping(poles: np.ndarray) -> float:
     return float(np.min(-poles.real / np.abs(poles)))
 
 
-@pytest.mark.parametrize(("w", "F", "delta"), [(222.63, 2206.0, -0.1), (500.0, 1e4, -0.06)])
+@pytest.mark.parametrize(
+    ("w", "F", "delta"),
+    [(222.63, 2206.0, -0.1), (500.0, 1e4, -0.06), (1000.0, 1e6, -1.15)],  # z/w 0.75, 0.58, 0.36
+)
 def test_single_mode_optimum_vs_brute_force(w: float, F: float, delta: float) -> None:
     opt = single_mode_optimum(w, F, delta)
     # zero of F/(w^2 - z^2) + delta = 0 (eq. 5.4)
     assert opt.z == pytest.approx(w * np.sqrt(1 + F / (delta * w**2)), rel=1e-10)
-    # Brute force over k with the real closed loop of flexpkm (undamped plant, p = 0)
+    # Brute force over k with the real closed loop of flexpkm (undamped plant, p = 0), on
+    # a grid that does not contain the closed-form k (off-centre, even number of points)
     fam = PlantFamily([[w]], [[F]], 0.0)
-    ks = np.geomspace(opt.k / 5, opt.k * 5, 4001)
-    damp = [
-        _min_damping(closed_loop_poles(IRCController("standard-irc", float(k), 0.0, delta), fam))
-        for k in ks
-    ]
+
+    def damping(k: float) -> float:
+        return _min_damping(closed_loop_poles(IRCController("standard-irc", k, 0.0, delta), fam))
+
+    ks = np.geomspace(opt.k / 4.7, opt.k * 5.3, 4000)
+    step = ks[1] / ks[0] - 1
+    damp = [damping(float(k)) for k in ks]
     j = int(np.argmax(damp))
+    assert 0 < j < ks.size - 1  # an interior maximum
     # Preumont (2011) sec. 6.3: zeta_max = (w - z)/(2 z) at k |delta| = w sqrt(w/z)
-    assert damp[j] == pytest.approx(opt.zeta_max, rel=1e-3)
-    assert ks[j] == pytest.approx(opt.k, rel=5e-3)
+    assert abs(ks[j] / opt.k - 1) <= step
+    assert damp[j] <= opt.zeta_max * (1 + 1e-12)  # nothing on the grid beats the optimum
+    assert damp[j] == pytest.approx(opt.zeta_max, rel=1e-5)  # quadratic peak, step ~ 6e-4
+    # polish the brute-force maximum (bounded 1-D search, independent of the closed form)
+    pol = minimize_scalar(
+        lambda x: -damping(float(np.exp(x))),
+        bounds=(np.log(ks[j - 1]), np.log(ks[j + 1])),
+        method="bounded",
+        options={"xatol": 1e-10},
+    )
+    assert -pol.fun == pytest.approx(opt.zeta_max, rel=1e-9)
+    assert np.exp(pol.x) == pytest.approx(opt.k, rel=1e-4)
+
+
+def test_single_mode_optimum_outside_its_range() -> None:
+    # z <= w/3: (w - z)/(2 z) >= 1 is not a reachable damping ratio (brute force: the
+    # complex pair becomes critically damped, max damping 1, not 7/6 at z = 0.3 w)
+    w, F, delta = 1.0, 0.091, -0.1  # z = 0.3 w
+    with pytest.raises(InputError, match="omega/3"):
+        single_mode_optimum(w, F, delta)
+    fam = PlantFamily([[w]], [[F]], 0.0)
+    best = max(
+        _min_damping(closed_loop_poles(IRCController("standard-irc", float(k), 0.0, delta), fam))
+        for k in np.geomspace(1.0, 100.0, 2000)
+    )
+    assert best == pytest.approx(1.0, abs=1e-3) and best < (1 - 0.3) / (2 * 0.3)
 
 
 def test_irc_zero_multi_mode_and_bad_delta() -> None:

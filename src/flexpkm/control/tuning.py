@@ -142,10 +142,38 @@ def single_mode_optimum(omega: float, residue: float, delta: float) -> SingleMod
 
     The closed loop of ``F/(s^2 + w^2) + delta`` with ``-k/s`` is
     ``s (s^2 + w^2) + a (s^2 + z^2) = 0``, ``a = k |delta|``, ``z^2 = w^2 + F/delta``.
+    ``zeta_max = (w - z)/(2 z)`` at ``a = w sqrt(w/z)`` is exact (not only for close
+    pole-zero spacing) while it is below 1, i.e. for ``z > w/3``; for ``z <= w/3`` the
+    pair can be made critically damped and the formula no longer gives the optimum.
+
+    Parameters
+    ----------
+    omega : float
+        Natural frequency [rad/s] (> 0).
+    residue : float
+        Modal residue F [V/V rad^2/s^2] (> 0).
+    delta : float
+        Feed-through [V/V], ``< -F/omega^2``.
+
+    Raises
+    ------
+    InputError
+        If ``delta`` gives no zero below the mode, or ``z <= omega/3`` (``|delta|`` too
+        close to ``F/omega^2``: the closed form is outside its range).
+
+    References
+    ----------
+    Preumont (2011), section 6.3; Aphale et al. (2007).
     """
     w = check_positive("omega", omega)
     f = check_positive("residue", residue)
     z = irc_zero([w], [f], delta)
+    if 3 * z <= w:
+        raise InputError(
+            f"delta = {delta:g} puts the zero at z = {z / w:.4g} omega <= omega/3: the "
+            "closed-form optimum zeta_max = (omega - z)/(2 z) >= 1 does not apply there "
+            f"(use |delta| > {1.125 * f / w**2:.6g}, i.e. z > omega/3)"
+        )
     a = w * np.sqrt(w / z)
     return SingleModeOptimum(omega=w, z=z, k=float(a / abs(delta)), zeta_max=(w - z) / (2 * z))
 

@@ -107,7 +107,7 @@ def test_frf_direct_and_frame() -> None:
             ("modes", "--model", "prototype3", "--config", "AA", "--pose", "0,0,0.3,0,0,0"),
             "at most one",
         ),
-        (("modes", "--model", "prototype3", "--joints", "1,2"), "joints must be 6 values"),
+        (("modes", "--model", "prototype3", "--joints", "1,2"), "joints must be 6 finite values"),
         (("modes", "--model", "mmt", "--set", "link.colour=1"), "unknown --set key"),
         (("frf", "--model", "mmt", "--fmax-hz", "-3"), "--fmax-hz"),
         (("frf", "--model", "mmt", "--method", "fast"), "--method"),

@@ -230,6 +230,19 @@ def test_bad_input() -> None:
         resolve_configuration(model, "Home", pose=[0, 0, 0.1, 0, 0, 0])
     with pytest.raises(TypeError, match="unknown option"):
         inverse_kinematics(m, m.home, options={"tolerance": 1})
+    # non-numeric input: an InputError naming the argument, not numpy's ValueError
+    with pytest.raises(InputError, match="^pose must be 6"):
+        inverse_kinematics(m, "abc")
+    with pytest.raises(InputError, match="^actuated must be 6"):
+        forward_kinematics(m, ["a"] * 6)
+    with pytest.raises(InputError, match="^pose must be 6"):
+        pose_from_degrees([0, 0, "x", 0, 0, 0])
+    with pytest.raises(InputError, match="^joints must be 6 finite"):
+        resolve_configuration(model, joints=[0, "q", 0, 0, 0, 0])
+    with pytest.raises(InputError, match="^joints must be 6 finite"):
+        resolve_configuration(model, joints=[0, math.nan, 0, 0, 0, 0])
+    with pytest.raises(InputError, match="^config must be a configuration name"):
+        resolve_configuration(model, 3)  # type: ignore[arg-type]
 
 
 @given(st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=6, max_size=6))

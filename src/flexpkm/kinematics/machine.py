@@ -59,9 +59,17 @@ def _rotation_derivatives(a: float, b: float, c: float) -> tuple[Array, Array, A
     return w_a, w_b, w_c
 
 
+def float_array(name: str, value: ArrayLike, expected: str) -> Array:
+    """``value`` as a new float array, or an :class:`InputError` naming ``name``."""
+    try:
+        return np.array(value, dtype=float, copy=True)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be {expected}, got {value!r}") from None
+
+
 def as_pose(name: str, pose: ArrayLike) -> Array:
     """Validate a pose vector ``(x, y, z, a, b, c)`` [m, rad]; read-only copy."""
-    x = np.array(pose, dtype=float, copy=True)
+    x = float_array(name, pose, "6 finite numbers (x, y, z [m], a, b, c [rad])")
     if x.shape != (6,) or not np.all(np.isfinite(x)):
         raise InputError(
             f"{name} must be 6 finite numbers (x, y, z [m], a, b, c [rad]), got {pose!r}"
@@ -530,7 +538,7 @@ def forward_kinematics(
     Merlet (2006) ch. 4.3 (direct kinematics by Newton–Raphson); thesis ch. 3.2.
     """
     opts = check_options("forward_kinematics options", options, _FK_OPTIONS)
-    qa = np.array(actuated, dtype=float, copy=True)
+    qa = float_array("actuated", actuated, f"{machine.n_actuated} finite joint values")
     if qa.shape != (machine.n_actuated,) or not np.all(np.isfinite(qa)):
         raise InputError(
             f"actuated must be {machine.n_actuated} finite joint values "

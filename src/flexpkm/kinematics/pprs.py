@@ -32,6 +32,7 @@ from flexpkm.kinematics.machine import (
     POSE_NAMES,
     JointState,
     ParallelMachine,
+    float_array,
     forward_kinematics,
     inverse_kinematics,
 )
@@ -50,7 +51,7 @@ def _kin(model: PKMModel) -> Any:
 
 def pose_from_degrees(values: ArrayLike) -> Array:
     """``(x, y, z [m], a, b, c [deg])`` → pose vector ``(x, y, z [m], a, b, c [rad])``."""
-    v = np.array(values, dtype=float, copy=True)
+    v = float_array("pose", values, "6 finite numbers (x, y, z [m], a, b, c [deg])")
     if v.shape != (6,) or not np.all(np.isfinite(v)):
         raise InputError(
             f"pose must be 6 finite numbers (x, y, z [m], a, b, c [deg]), got {values!r}"
@@ -222,6 +223,8 @@ def resolve_configuration(
     given = sum(v is not None for v in (config, joints, pose))
     if given != 1:
         raise InputError("give exactly one of config, joints, pose")
+    if config is not None and not isinstance(config, str):
+        raise InputError(f"config must be a configuration name (str), got {config!r}")
     machine = machine_from_model(model)
     radii = np.array(
         [float(np.linalg.norm(ch.frames(np.zeros(3))[0][2][:2])) for ch in machine.chains]
@@ -234,10 +237,10 @@ def resolve_configuration(
         qa = joints_vector(c.theta_deg or [], c.slide or [])
         name = c.name
     elif joints is not None:
-        j = np.array(joints, dtype=float)
-        if j.shape != (2 * model.n_chains,):
+        j = float_array("joints", joints, f"{2 * model.n_chains} finite numbers")
+        if j.shape != (2 * model.n_chains,) or not np.all(np.isfinite(j)):
             raise InputError(
-                f"joints must be {2 * model.n_chains} values theta1 [deg], q1 [m], theta2, "
+                f"joints must be {2 * model.n_chains} finite values theta1 [deg], q1 [m], theta2, "
                 f"q2, ..., got {joints!r}"
             )
         qa = joints_vector(j[0::2], j[1::2])

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flexpkm.analysis.dynamic_stiffness import frf_modal
+from flexpkm.analysis.dynamic_stiffness import frf_direct, frf_modal, rayleigh_coefficients
 from flexpkm.analysis.modal import modal_analysis
 from flexpkm.fem import assemble
 from flexpkm.fem.pkm import machine_frame
@@ -91,6 +91,16 @@ def test_frf_direct_and_frame() -> None:
     r = run_cli("frf", "--model", "mmt", "--method", "direct", "--n-freq", "20")
     assert r.exit_code == 0, r.stderr
     assert "min dyn. stiffness" in r.stdout
+    # --json: the direct solution with Rayleigh damping from the library's two-point fit
+    r = run_cli("frf", "--model", "mmt", "--method", "direct", "--n-freq", "20", "--json")
+    data = json.loads(r.stdout)
+    fe = assemble(machine_frame(load_model("mmt"), "Home").frame)
+    modes = modal_analysis(fe, 30)
+    w = 2 * np.pi * np.asarray(data["freq_hz"])
+    ab = rayleigh_coefficients(float(np.mean(modes.zeta)), float(modes.omega[0]), float(w[-1]))
+    ref = frf_direct(fe, w, rayleigh=ab)
+    np.testing.assert_allclose(data["H"]["zz"]["im"], ref.H[2, 2].imag, rtol=1e-9, atol=1e-18)
+    assert data["method"] == "direct"
     r = run_cli("modes", "--frame", "portal_frame", "--modes", "3", "--json")
     assert r.exit_code == 0, r.stderr
     assert json.loads(r.stdout)["frame"] == "portal_frame"

@@ -18,7 +18,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from flexpkm.analysis.dynamic_stiffness import FRFResult, frf_direct, frf_modal
+from flexpkm.analysis.dynamic_stiffness import (
+    FRFResult,
+    frf_direct,
+    frf_modal,
+    rayleigh_coefficients,
+)
 from flexpkm.analysis.modal import modal_analysis
 from flexpkm.errors import InputError
 from flexpkm.fem import Frame, OutputPoint, PointMass, Support, assemble
@@ -167,6 +172,32 @@ def test_bad_frequency_input() -> None:
     with pytest.raises(TypeError, match="unexpected keyword"):
         frf_modal(modes, [1.0], point="tip", zeta=0.1)
     assert isinstance(frf_modal(modes, [1.0], point="tip"), FRFResult)
+    for bad in ((math.nan, 0.0), ("a", 0.0), (1.0, 2.0, 3.0), (-1.0, 0.0), (math.inf, 0.0)):
+        with pytest.raises(InputError, match="^rayleigh"):
+            frf_direct(fe, [1.0], point="tip", rayleigh=bad)  # type: ignore[arg-type]
+
+
+def test_rayleigh_coefficients_hit_zeta_at_both_frequencies() -> None:
+    """Chopra (2012) eq. 11.4.9: zeta_r = alpha/(2 w) + beta w/2 equals zeta at w1 and w2,
+    and is below it in between (the minimum is at sqrt(w1 w2))."""
+    zeta, w1, w2 = 0.03, 2 * math.pi * 80.0, 2 * math.pi * 1000.0
+    a, b = rayleigh_coefficients(zeta, w1, w2)
+    ratio = lambda w: a / (2 * w) + b * w / 2  # noqa: E731
+    assert ratio(w1) == pytest.approx(zeta, rel=1e-12)
+    assert ratio(w2) == pytest.approx(zeta, rel=1e-12)
+    assert ratio(math.sqrt(w1 * w2)) < zeta
+    # the modal route with these coefficients reproduces the same ratios
+    fe = assemble(member(0.5))
+    modes = modal_analysis(fe, 3, rayleigh=(a, b))
+    np.testing.assert_allclose(modes.zeta, ratio(modes.omega), rtol=1e-12)
+    for args, name in (
+        ((-0.1, w1, w2), "zeta"),
+        ((0.03, 0.0, w2), "omega_1"),
+        ((0.03, w1, math.nan), "omega_2"),
+        ((1.0, w1, w2), "zeta"),
+    ):
+        with pytest.raises(InputError, match=f"^{name}"):
+            rayleigh_coefficients(*args)
 
 
 def test_systems_interop_matches_frf_functions() -> None:

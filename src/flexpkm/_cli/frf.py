@@ -49,7 +49,11 @@ def register(app: typer.Typer) -> None:
 
         from flexpkm._cli.modes import build_fe
         from flexpkm._validation import check_choice, check_int, check_positive
-        from flexpkm.analysis.dynamic_stiffness import frf_direct, frf_modal
+        from flexpkm.analysis.dynamic_stiffness import (
+            frf_direct,
+            frf_modal,
+            rayleigh_coefficients,
+        )
         from flexpkm.analysis.modal import modal_analysis
 
         fmax = check_positive("--fmax-hz", fmax_hz)
@@ -71,17 +75,12 @@ def register(app: typer.Typer) -> None:
             if method == "modal":
                 frf = frf_modal(res, omega, point=point, rotations=rotations)
             else:
-                zeta = float(np.mean(res.zeta))
-                # Rayleigh damping giving zeta at the first mode and at fmax
-                w1, w2 = float(res.omega[0]), float(omega[-1])
-                beta = 2 * zeta / (w1 + w2)
+                # Rayleigh damping with the mean modal ratio at the first mode and at fmax
+                ab = rayleigh_coefficients(
+                    float(np.mean(res.zeta)), float(res.omega[0]), float(omega[-1])
+                )
                 frf = frf_direct(
-                    fe,
-                    omega,
-                    point=point,
-                    rotations=rotations,
-                    rayleigh=(beta * w1 * w2, beta),
-                    modes_hz=res.freq_hz,
+                    fe, omega, point=point, rotations=rotations, rayleigh=ab, modes_hz=res.freq_hz
                 )
         if plot:
             from flexpkm.plotting import new_figure, save_figure

@@ -32,12 +32,18 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_no_kwargs, readonly
+from flexpkm._validation import (
+    check_array,
+    check_no_kwargs,
+    check_positive,
+    check_real,
+    readonly,
+)
 from flexpkm.analysis.modal import ModalResult
 from flexpkm.errors import InputError
 from flexpkm.fem.assembly import FEModel
 
-__all__ = ["FRFResult", "frf_direct", "frf_modal"]
+__all__ = ["FRFResult", "frf_direct", "frf_modal", "rayleigh_coefficients"]
 
 Array = NDArray[np.float64]
 CArray = NDArray[np.complex128]
@@ -166,6 +172,39 @@ class FRFResult:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()
         return ax
+
+
+def rayleigh_coefficients(zeta: float, omega_1: float, omega_2: float) -> tuple[float, float]:
+    """Rayleigh coefficients ``(alpha, beta)`` giving the damping ratio ``zeta`` at two
+    frequencies.
+
+    ``zeta_r = alpha / (2 omega_r) + beta omega_r / 2`` equals ``zeta`` at ``omega_1`` and
+    ``omega_2`` (and is lower between them): ``beta = 2 zeta / (omega_1 + omega_2)``,
+    ``alpha = beta omega_1 omega_2``.
+
+    Parameters
+    ----------
+    zeta : float
+        Damping ratio [-], 0 <= zeta < 1.
+    omega_1, omega_2 : float
+        The two angular frequencies [rad/s], > 0 (e.g. the first mode and the top of the
+        band of a direct harmonic solution).
+
+    Returns
+    -------
+    (alpha, beta) : tuple of float
+        [1/s, s] for ``C = alpha M + beta K``.
+
+    References
+    ----------
+    A. K. Chopra, *Dynamics of Structures*, 4th ed., Prentice Hall 2012, section 11.4.1
+    (eq. 11.4.9, equal ratios at two frequencies).
+    """
+    z = check_real("zeta", zeta, lo=0.0, hi=1.0, hi_open=True)
+    w1 = check_positive("omega_1", omega_1)
+    w2 = check_positive("omega_2", omega_2)
+    beta = 2.0 * z / (w1 + w2)
+    return beta * w1 * w2, beta
 
 
 def _omega(omega: ArrayLike) -> Array:
@@ -301,9 +340,8 @@ def frf_direct(
     P, labels = _selection(fe, point, rotations)
     K, M, C = fe.K.tocoo(), fe.M.tocoo(), fe.C.tocoo()
     if rayleigh is not None:
-        if len(rayleigh) != 2 or min(rayleigh) < 0:
-            raise InputError(f"rayleigh must be (alpha, beta) >= 0, got {rayleigh!r}")
-        C = (fe.C + float(rayleigh[0]) * fe.M + float(rayleigh[1]) * fe.K).tocoo()
+        ab = check_array("rayleigh", rayleigh, shape=(2,), lo=0.0)
+        C = (fe.C + float(ab[0]) * fe.M + float(ab[1]) * fe.K).tocoo()
     # one sparsity pattern for K - w^2 M + i w C, built once; per frequency only its data
     n = fe.n_dof
     rows = np.concatenate([K.row, M.row, C.row]).astype(np.int64)

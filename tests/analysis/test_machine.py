@@ -31,6 +31,15 @@ def test_configuration_frfs_peaks() -> None:
     assert res.to_dict()["dominant_direction"] == list(res.dominant_direction)
     with pytest.raises(InputError, match="no configurations"):
         configuration_frfs(model, [])
+    one = configuration_frfs(model, "AA", w, n_modes=20)  # a bare name is one configuration
+    assert one.configurations == ("AA",)
+    np.testing.assert_allclose(one.peak_amplitude[:, 0], res.peak_amplitude[:, 1])
+    with pytest.raises(InputError, match="configurations must be names"):
+        configuration_frfs(model, [1, 2], w)  # type: ignore[list-item]
+    with pytest.raises(InputError, match="^omega"):
+        configuration_frfs(model, ["AA"], [-1.0])
+    with pytest.raises(InputError, match="^n_modes"):
+        configuration_frfs(model, ["AA"], w, n_modes=0)
 
 
 def test_redundancy_frfs_same_tool_pose_other_joints() -> None:

@@ -75,7 +75,7 @@ class ConfigurationFRFs:
 
 def configuration_frfs(
     model: PKMModel,
-    configurations: Sequence[str] | None = None,
+    configurations: str | Sequence[str] | None = None,
     omega: ArrayLike | None = None,
     *,
     n_modes: int = 30,
@@ -85,8 +85,8 @@ def configuration_frfs(
     Parameters
     ----------
     model : PKMModel
-    configurations : sequence of str, optional
-        Names (default all of the model's, in file order).
+    configurations : str or sequence of str, optional
+        Name(s) (default all of the model's, in file order).
     omega : (n_freq,) array_like, optional
         Angular frequencies [rad/s] (default 1000 points up to 2π·1000 rad/s, the thesis's
         0–1000 Hz band).
@@ -103,11 +103,14 @@ def configuration_frfs(
     """
     if not isinstance(model, PKMModel):
         raise InputError(f"model must be a PKMModel, got {type(model).__name__}")
-    names = (
-        tuple(c.name for c in model.configurations)
-        if configurations is None
-        else tuple(configurations)
-    )
+    if configurations is None:
+        names = tuple(c.name for c in model.configurations)
+    elif isinstance(configurations, str):
+        names = (configurations,)  # one name, not a sequence of one-letter names
+    else:
+        names = tuple(configurations)
+        if not all(isinstance(n, str) for n in names):
+            raise InputError(f"configurations must be names (str), got {configurations!r}")
     if not names:
         raise InputError(f"model {model.name!r} has no configurations")
     w = (

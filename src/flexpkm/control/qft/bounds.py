@@ -12,9 +12,12 @@ quadratic inequality in ``x = g a_i`` with ``c = cos(phi + theta_i)``:
 
 Each plant forbids an interval of ``g``; the bound at ``(w, phi)`` is the hull
 ``[g_lo, g_hi]`` of the union of the forbidden intervals (NaN when nothing is forbidden),
-so the nominal loop meets the specification for every plant iff at each frequency its
-Nichols point lies outside ``[g_lo, g_hi]`` (exactly, when the union is one interval,
-which :func:`bounds_are_connected` checks; conservative otherwise).
+so a nominal loop whose Nichols point lies outside ``[g_lo, g_hi]`` at each frequency
+meets the specification for every plant.  The hull is exact where the union is one
+interval and conservative where it has gaps (allowed gains between two plants' forbidden
+intervals are reported as forbidden): on a 12-plant IRC template such gaps occur at
+15-35 % of the (frequency, phase) points for ``mu > 1`` and none for ``mu <= 1``
+(tests/control/test_qft.py compares the hull with a brute-force gain grid).
 
 References
 ----------
@@ -121,8 +124,9 @@ class QFTBounds:
     phase_deg : ndarray, shape (n_phase,)
         Nichols phases of the nominal loop [deg].
     lo_db, hi_db : ndarray, shape (n_freq, n_phase)
-        Forbidden band of the nominal loop magnitude [dB] (``lo_db = -inf`` when every
-        gain below ``hi_db`` is forbidden; NaN where nothing is forbidden).
+        Hull of the forbidden nominal-loop magnitudes [dB] (``lo_db = -inf`` when every
+        gain below ``hi_db`` is forbidden; NaN where nothing is forbidden); conservative
+        where the plants' forbidden intervals leave a gap (see the module docstring).
     spec : ndarray, shape (n_freq,)
         ``mu`` or ``delta_d`` per frequency.
 

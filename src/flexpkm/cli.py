@@ -40,13 +40,42 @@ def _register_all() -> None:
 _register_all()
 
 
+def _usage_line(exc: typer.TyperException) -> str:
+    """One-line form of a command-line usage error (bad option value, unknown option...)."""
+    ctx = getattr(exc, "ctx", None)
+    path = getattr(ctx, "command_path", None) or "flexpkm"
+    fmt = getattr(exc, "format_message", None)
+    msg = fmt() if callable(fmt) else str(exc)
+    msg = " ".join(str(msg).split())
+    return f"error: {path}: {msg} (see '{path} --help')"
+
+
 def main(argv: list[str] | None = None) -> None:
-    """Entry point of the ``flexpkm`` console script."""
+    """Entry point of the ``flexpkm`` console script.
+
+    Every failure caused by the input — a flexpkm error raised by a command, or a usage
+    error found while parsing the command line (an option value of the wrong type, an
+    unknown option, a missing argument) — becomes one line on stderr and exit status 2.
+    """
+    args = sys.argv[1:] if argv is None else list(argv)
     try:
-        app(args=argv, prog_name="flexpkm", standalone_mode=True)
+        rv = app(args=args, prog_name="flexpkm", standalone_mode=False)
     except FlexpkmError as exc:
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)
+    except typer.Abort:
+        typer.echo("error: aborted", err=True)
+        sys.exit(1)
+    except typer.TyperException as exc:
+        ctx = getattr(exc, "ctx", None)
+        if type(exc).__name__ == "NoArgsIsHelpError" and ctx is not None:
+            # a bare group (``flexpkm``, ``flexpkm model``): its help, as before
+            typer.echo(ctx.get_help(), err=True)
+            sys.exit(2)
+        typer.echo(_usage_line(exc), err=True)
+        sys.exit(int(getattr(exc, "exit_code", 2)))
+    # non-standalone mode returns the exit code of typer.Exit, else the command's value
+    sys.exit(rv if isinstance(rv, int) else 0)
 
 
 if __name__ == "__main__":  # pragma: no cover

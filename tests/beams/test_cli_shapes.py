@@ -91,6 +91,15 @@ def test_rotary_inertia_ratio() -> None:
         (["--set", "link.length=-1"], "link.length"),
         (["--model", "/nonexistent/file.toml"], "file.toml"),
         (["--plot", "x.txt"], "--plot"),
+        (["--mass-ratio", "1,,2"], "empty item"),
+        (["--mass-ratio", "linspace:1:2:100000000"], "at most"),
+        (["--mass-ratio", "logspace:0:1:5"], "logspace bounds"),
+        (["--mass-ratio", "1e13"], "mass_ratios must be <="),
+        # usage errors found by the option parser are one line too
+        (["--modes", "abc"], "'--modes'"),
+        (["--rotary-inertia-ratio", "abc"], "'--rotary-inertia-ratio'"),
+        (["--no-such-flag"], "--no-such-flag"),
+        (["extra-argument"], "extra-argument"),
     ],
 )
 def test_bad_input_exit_2(args: list[str], needle: str) -> None:
@@ -99,3 +108,21 @@ def test_bad_input_exit_2(args: list[str], needle: str) -> None:
     assert needle in res.stderr
     assert "Traceback" not in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "args",
+    [("no-such-command",), ("model", "show"), ("model", "show", "mmt", "--bogus")],
+)
+def test_usage_errors_are_one_line(args: tuple[str, ...]) -> None:
+    res = run_cli(*args)
+    assert res.exit_code == 2
+    assert "Traceback" not in res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: flexpkm"), res.stderr
+
+
+def test_help_still_exits_0() -> None:
+    res = run_cli("shapes", "--help")
+    assert res.exit_code == 0
+    assert "--mass-ratio" in res.stdout

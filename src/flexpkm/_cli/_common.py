@@ -54,8 +54,16 @@ def print_json(obj: Any) -> None:
     sys.stdout.write(json.dumps(fix(to_jsonable(obj)), indent=2) + "\n")
 
 
+#: Most values a ``logspace:``/``linspace:`` option may ask for (a typo such as
+#: ``linspace:1:2:100000000`` would otherwise exhaust the memory of a shared machine).
+MAX_LIST_LENGTH = 100_000
+
+
 def parse_float_list(name: str, text: str) -> list[float]:
-    """Parse ``"1,4"`` or ``"0.5"`` into floats; ``logspace:a:b:n`` and ``linspace:a:b:n``."""
+    """Parse ``"1,4"`` or ``"0.5"`` into floats; ``logspace:a:b:n`` and ``linspace:a:b:n``.
+
+    Empty items (``"1,,2"``) are rejected; a range has 1 … :data:`MAX_LIST_LENGTH` points.
+    """
     import numpy as np
 
     text = text.strip()
@@ -65,12 +73,19 @@ def parse_float_list(name: str, text: str) -> list[float]:
             lo, hi, count = float(a), float(b), int(n)
             if count < 1:
                 raise ValueError
+            if count > MAX_LIST_LENGTH:
+                raise InputError(
+                    f"{name}: at most {MAX_LIST_LENGTH} points, got {count} in {text!r}"
+                )
             if kind == "logspace":
                 if lo <= 0 or hi <= 0:
                     raise InputError(f"{name}: logspace bounds must be > 0, got {text!r}")
                 return [float(v) for v in np.logspace(np.log10(lo), np.log10(hi), count)]
             return [float(v) for v in np.linspace(lo, hi, count)]
-        values = [float(v) for v in text.split(",") if v.strip()]
+        items = text.split(",")
+        if len(items) > 1 and any(not v.strip() for v in items):
+            raise InputError(f"{name}: empty item in the comma list {text!r}")
+        values = [float(v) for v in items if v.strip()]
     except InputError:
         raise
     except ValueError:

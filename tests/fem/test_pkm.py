@@ -142,3 +142,31 @@ def test_joint_type_is_fem_joint() -> None:
     mf = machine_frame(load_model("mmt"), "Home")
     kinds = sorted({j.kind for j in mf.frame.joints if isinstance(j, Joint)})
     assert kinds == ["revolute", "spherical"]
+
+
+@pytest.mark.parametrize("name", ["mmt", "prototype2", "prototype3"])
+def test_machine_mesh_of_the_model_file_is_converged(name: str) -> None:
+    """The mesh of each model file (``link_elements``, ``column_elements``) meets the issue's
+    0.1 % criterion for the whole machine: the first 20 modes lie within 0.1 % above those
+    of a mesh refined four times (conforming elements: the coarse mesh is an upper bound;
+    the h^4 rate of tests/fem/test_convergence.py puts the refined mesh's own error at
+    1/256 of the coarse one's)."""
+    base = load_model(name)
+    s = base.structure
+    assert s is not None
+    fine = load_model(
+        base,
+        [
+            f"structure.link_elements={4 * s.link_elements}",
+            f"structure.column_elements={4 * s.column_elements}",
+        ],
+    )
+    w0 = modal_analysis(assemble(machine_frame(base, "Home").frame), 20)
+    w1 = modal_analysis(
+        assemble(machine_frame(fine, "Home").frame),
+        w0.n_modes,
+        options={"complete_clusters": False},
+    ).omega
+    err = w0.omega / w1 - 1.0
+    assert np.all(err > -1e-9), err
+    assert err.max() <= 1e-3, err

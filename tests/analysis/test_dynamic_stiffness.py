@@ -76,6 +76,37 @@ def test_static_limit_equals_static_compliance() -> None:
     assert e_resid < 0.1 * e_plain
 
 
+@pytest.mark.parametrize("theory", ["euler-bernoulli", "timoshenko"])
+def test_static_limit_of_a_cantilever_equals_the_closed_form(theory: str) -> None:
+    """Tip compliance of a cantilever: L^3 / (3 EI) (+ L / (kappa G A) with shear) along y,
+    L^3 / (3 E Iy) (+ ...) along z and L / (E A) along x (Timoshenko & Gere, *Mechanics of
+    Materials*, cantilever with end load).  The frame elements are exact in statics, so
+    H(0) of both FRF routes must match to round-off — an independent reference."""
+    from tests.fem._helpers import FLAT, STEEL
+
+    L = 0.5
+    fe = assemble(member(L, theory=theory, n_sub=3))
+    E, G, A = STEEL.youngs_modulus, STEEL.G, FLAT.area
+    ky, kz = FLAT.shear_areas(STEEL.poisson_ratio)
+    shear = theory == "timoshenko"
+    expected = np.diag(
+        [
+            L / (E * A),
+            L**3 / (3 * E * FLAT.iz) + (L / (G * ky) if shear else 0.0),
+            L**3 / (3 * E * FLAT.iy) + (L / (G * kz) if shear else 0.0),
+        ]
+    )
+    zero = np.array([0.0])
+    scale = expected.max()
+    np.testing.assert_allclose(
+        frf_direct(fe, zero, point="tip").H[:, :, 0].real, expected, atol=1e-10 * scale
+    )
+    modes = modal_analysis(fe, fe.n_dof)
+    np.testing.assert_allclose(
+        frf_modal(modes, zero, point="tip").H[:, :, 0].real, expected, atol=1e-8 * scale
+    )
+
+
 def sdof(k: float, m: float, zeta: float) -> Frame:
     """One node on springs to ground in all six dofs, carrying a rigid body."""
     return Frame(

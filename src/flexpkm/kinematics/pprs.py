@@ -166,12 +166,12 @@ class ResolvedConfiguration:
     @property
     def theta_deg(self) -> Array:
         """Rail offsets θ_i [deg]."""
-        return np.rad2deg(self.state.actuated[0::2])
+        return readonly(np.rad2deg(self.state.actuated[0::2]))
 
     @property
     def slide(self) -> Array:
         """Slide values q_i [m]."""
-        return np.array(self.state.actuated[1::2])
+        return readonly(np.array(self.state.actuated[1::2]))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (angles in degrees where named ``_deg``)."""

@@ -368,3 +368,29 @@ def test_extended_precision_count_agrees_and_rescues_tiny_segments() -> None:
             Beam((segs[0], segs[1], Segment(0.05 + ls, 40.0, 1.2)), E.fixed(), tip), 4
         )
         np.testing.assert_allclose(modes.omega, ref.omega, rtol=30 * ls / 0.16)
+
+
+@pytest.mark.parametrize("k", [1e-20, 1e-40])
+def test_near_rigid_modes_on_tiny_springs(k: float) -> None:
+    # Translational springs k at both ends of a free-free beam: as k -> 0 the two lowest
+    # modes are the rigid motions a + b x on the springs, omega^2 = eig(K_r, M_r) with
+    # K_r = k [[2, L], [L, L^2]] and M_r the mass matrix of span{1, x} (relative error
+    # O(k)).  Their omega^2 ~ 1e-20 of the static stiffness, far below double rounding of
+    # the DSM: the count must still find them (and nothing else) below the first bending
+    # mode.
+    import scipy.linalg
+
+    segs = (Segment(1.0, 1.0, 1.0), Segment(0.5, 2.0, 1.0))
+    beam = Beam(segs, E(k, 0.0), E(k, 0.0))
+    modes = solve_modes(beam, 3)
+    assert modes.rigid_modes == 0
+    L = beam.length
+    m0 = 1.0 * 1.0 + 1.0 * 0.5
+    m1 = (1.0**2 - 0.0) / 2 + (1.5**2 - 1.0**2) / 2
+    m2 = (1.0**3) / 3 + (1.5**3 - 1.0**3) / 3
+    w2 = scipy.linalg.eigh(
+        k * np.array([[2.0, L], [L, L * L]]), np.array([[m0, m1], [m1, m2]]), eigvals_only=True
+    )
+    np.testing.assert_allclose(modes.omega[:2], np.sqrt(w2), rtol=1e-9)
+    free_free = solve_modes(Beam(segs, E.free(), E.free()), 1)
+    assert modes.omega[2] == pytest.approx(free_free.omega[0], rel=1e-12)

@@ -126,6 +126,9 @@ def dynamic_stiffness(beam: Beam, omega: float, *, subdivide: int = 1) -> tuple[
 
 #: Stiffness contrast above which counts are taken in extended precision (see count_below).
 _MP_CONTRAST = 1e8
+#: ``beta L`` (whole beam) below which counts are taken in extended precision: there the
+#: inertia terms ~ (beta L)^4 < 1e-8 of the static stiffness (near-rigid modes on tiny springs).
+_MP_LOW_LAMBDA = 1e-2
 
 
 def _contrast(beam: Beam) -> float:
@@ -235,6 +238,10 @@ def count_below(beam: Beam, omega: float) -> int:
     if omega <= 0.0:
         return 0
     if _contrast(beam) > _MP_CONTRAST:
+        return _count_mp(beam, omega)
+    if float(np.max(_betas(beam, omega) * beam.length)) < _MP_LOW_LAMBDA:
+        # so low that the inertia terms (~ lam^4) drown in the rounding of the static
+        # stiffness: only near-rigid modes (tiny end springs) live here
         return _count_mp(beam, omega)
     for sub in (1, 2, 3):
         K, j0, dmin = _assemble(beam, omega, sub)
@@ -613,6 +620,11 @@ def solve_modes(
                 hi = mid
             else:
                 lo = mid
+        if lo <= 0.0:
+            raise ConvergenceError(
+                f"natural frequency {k} lies below {hi:.3g} rad/s, too close to zero to "
+                "resolve (an end spring this soft is best modelled as absent: a rigid mode)"
+            )
         kinds = _kinds_at(beam, hi)
 
         def f(w: float, kinds: tuple[str, ...] = kinds) -> float:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flexpkm.control import IRCController, compare_schemes, table51_family
+from flexpkm.control import IRCController, compare_schemes, evaluate_scheme, table51_family
 from flexpkm.errors import InputError, StabilityError
 
 
@@ -45,8 +45,18 @@ def test_modified_keeps_attenuation(study) -> None:  # type: ignore[no-untyped-d
     a_std, a_mod = std.frf.attenuation_db, mod.frf.attenuation_db
     # Fig. 5.7c: the modified scheme attenuates modes 1 and 3 about as the standard one
     assert np.all(np.abs(a_mod[:, [0, 2]] - a_std[:, [0, 2]]) < 1.5)
-    frac = study.fraction_lower_T("modified-irc", "resonance-shifted-irc")
-    assert 0.0 <= frac <= 1.0
+
+
+def test_default_design_k_below_one_does_not_reproduce_fig_5_9(study) -> None:  # type: ignore[no-untyped-def]
+    """Evidence for the report's "not reproduced": the sampled-loop limit keeps the shift
+    gain K < 1, and G_rs = K G_mod exactly, so the resonance-shifted loop is the smaller
+    one -- it does not improve mode 3 and the modified scheme's worst-case |T| is below it
+    on only part of 0-1000 Hz (the thesis's ordering, eq. 5.10, assumes K > 1; see
+    test_thesis_premise_k_above_one_with_own_feedthrough for K = 2)."""
+    std, rs = study.scheme("standard-irc"), study.scheme("resonance-shifted-irc")
+    assert rs.controller.shift_gain < 1.0
+    assert np.all(rs.frf.attenuation_db[:, 2] < std.frf.attenuation_db[:, 2])
+    assert study.fraction_lower_T("modified-irc", "resonance-shifted-irc") < 0.9
 
 
 def test_shifted_schemes_identical_at_unit_gain_and_ordered_beyond() -> None:
@@ -78,6 +88,23 @@ def test_given_controller_and_unstable_design_warns_or_raises() -> None:
         compare_schemes(fam, ["standard-irc"], options={"controller": hot}, fs_hz=1000.0)
     with pytest.raises(InputError, match="scheme"):
         compare_schemes(fam, ["lqg"])
+
+
+def test_feedthrough_violating_eq_5_4_is_reported() -> None:
+    # delta above -max G(0) = -0.0858: no zero below mode 1 (eq. 5.4). Still stable for a
+    # small k (Routh), but the design must say that IRC's guarantee is gone.
+    fam = table51_family()
+    c = IRCController("standard-irc", 100.0, 50.0, 0.05)
+    r = evaluate_scheme(c, fam)
+    assert r.stable_for_all_plants
+    assert any("violates eq. (5.4)" in w for w in r.warnings)
+    ok = evaluate_scheme(c.with_(delta=-0.1), fam)
+    assert not any("eq. (5.4)" in w for w in ok.warnings)
+    # beyond the stable range: unstable, and said so (poles cross-checked)
+    hot = c.with_(k=float(r.gain_range.hi) * 1.01)
+    bad = evaluate_scheme(hot, fam)
+    assert not bad.stable_for_all_plants
+    assert any("UNSTABLE" in w for w in bad.warnings)
 
 
 def test_thesis_premise_k_above_one_with_own_feedthrough(study) -> None:  # type: ignore[no-untyped-def]

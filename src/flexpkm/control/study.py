@@ -36,7 +36,13 @@ from flexpkm.control.discrete import (
     discrete_loop,
     discretise,
 )
-from flexpkm.control.irc import SCHEMES, GainRange, IRCController, stable_gain_range
+from flexpkm.control.irc import (
+    SCHEMES,
+    GainRange,
+    IRCController,
+    closed_loop_poles,
+    stable_gain_range,
+)
 from flexpkm.control.plants import PlantFamily
 from flexpkm.control.qft import (
     QFTBounds,
@@ -229,12 +235,23 @@ def evaluate_scheme(
     targets = tuple(check_int("target_modes[i]", t, lo=1, hi=family.n_modes) for t in target_modes)
     warnings = list(check_sample_rate(fs_hz, family, targets))
     mu = check_real("mu", o["mu"], lo=0.5)
+    limit = feedthrough_limit(family, controller.scheme, controller.shift_gain)
+    if controller.delta >= limit:
+        warnings.append(
+            f"delta = {controller.delta:g} violates eq. (5.4) (needs delta < {limit:.6g} = "
+            f"-max G_x(0) over the plants): G_x + delta loses the zero below the first mode "
+            "and IRC's unconditional stability; stability then holds only inside the stable "
+            "gain range"
+        )
     rng = stable_gain_range(controller, family)
-    stable_all = rng.reference_stable
+    # the Kronecker-sum range, cross-checked by the closed-loop poles themselves
+    max_re = float(np.max(closed_loop_poles(controller, family).real))
+    stable_all = rng.reference_stable and max_re < 0
     if not stable_all:
         warnings.append(
-            f"{rng.gain} = {rng.reference:g} is outside the stable range "
-            f"({rng.lo:g}, {rng.hi:g}) for at least one plant: the closed loop is UNSTABLE"
+            f"the closed loop is UNSTABLE for at least one plant: {rng.gain} = "
+            f"{rng.reference:g} (stable range ({rng.lo:g}, {rng.hi:g})), largest pole real "
+            f"part {max_re:.4g} rad/s"
         )
     w = default_omega(family, int(o["n_freq"]), float(o["fmax_hz"]))
     frf = closed_loop_frf(controller, family, w)

@@ -132,3 +132,27 @@ def test_smartlink_plant() -> None:
     (d,) = json.loads(res.stdout)
     # thesis section 5.4.1: >= 10 dB on mode 1 with the smart-link plants too
     assert d["attenuation_db"]["mode1"] >= 10.0
+
+
+def test_unstable_sampled_design_warns_on_stderr_with_json(tmp_path: Path) -> None:
+    # never silent: the JSON flags it and every warning also goes to stderr
+    res = run_cli(
+        "control", "--scheme", "modified-irc", "--k", "3000", "--p", "20", "--delta", "-0.1",
+        "--shift-gain", "50", "--json",
+    )  # fmt: skip
+    assert res.exit_code == 0, res.stderr
+    (d,) = json.loads(res.stdout)
+    assert d["discrete"]["stable_for_all_plants"] is False
+    assert "UNSTABLE" in res.stderr
+
+
+def test_unwritable_export_dir_exits_2(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    res = run_cli(
+        "control", "--scheme", "standard-irc", "--k", "2000", "--p", "20", "--delta", "-0.1",
+        "--export", str(blocker / "sub"),
+    )  # fmt: skip
+    assert res.exit_code == 2, (res.stdout, res.stderr)
+    assert "--export" in res.stderr and "Traceback" not in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1

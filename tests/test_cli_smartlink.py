@@ -86,3 +86,12 @@ def test_bad_input_exit_2(args: list[str], fragment: str, tmp_path: Path) -> Non
     assert fragment in res.stderr
     assert "Traceback" not in res.stderr + res.stdout
     assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_unwritable_plot_exits_2(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    res = run_cli("smartlink", "--plot", str(blocker / "sl.png"))
+    assert res.exit_code == 2, (res.stdout, res.stderr)
+    assert "--plot" in res.stderr and "Traceback" not in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1

@@ -141,16 +141,24 @@ def register(app: typer.Typer) -> None:
         if export is not None:
             for r in study.schemes:
                 name = r.controller.scheme.replace("-", "_")
-                export_json(r.discrete, export / f"{name}.json")
-                export_c_header(r.discrete, export / f"{name}.h", name=name)
+                try:
+                    export_json(r.discrete, export / f"{name}.json")
+                    export_c_header(r.discrete, export / f"{name}.h", name=name)
+                except OSError as exc:
+                    raise InputError(f"--export: cannot write to {str(export)!r}: {exc}") from None
         if plot is not None:
             from flexpkm.plotting.control import save_study_plot
 
-            save_study_plot(study, plot)
+            try:
+                save_study_plot(study, plot)
+            except OSError as exc:
+                raise InputError(f"--plot: cannot write {plot!r}: {exc}") from None
         if json_out:
             print_json([r.to_dict() for r in study.schemes])
+            _print_warnings(study)
             return
         _print_table(study)
+        _print_warnings(study)
 
 
 def _print_table(study: object) -> None:
@@ -188,6 +196,14 @@ def _print_table(study: object) -> None:
             "stable" if d["discrete"]["stable_for_all_plants"] else "UNSTABLE",
         )
     Console().print(table)
+
+
+def _print_warnings(study: object) -> None:
+    """Every design warning (instability, sample rate, eq. 5.4) on stderr, also with --json."""
+    from flexpkm.control import ControlStudy
+
+    if not isinstance(study, ControlStudy):  # pragma: no cover
+        return
     for r in study.schemes:
         for w in r.warnings:
             typer.echo(f"warning ({r.controller.scheme}): {w}", err=True)

@@ -84,7 +84,10 @@ def register(app: typer.Typer) -> None:
                 )
             stepped, unif = (other, study) if uniform else (study, other)
             fig = smartlink_figure(list(stepped.links), list(unif.links), sweep, (pairs or [1])[0])
-            save_figure(fig, plot)
+            try:
+                save_figure(fig, plot)
+            except OSError as exc:
+                raise InputError(f"--plot: cannot write {plot!r}: {exc}") from None
         if json_out:
             print_json(study.records())
             return

@@ -74,11 +74,13 @@ def test_ik_fk_round_trip(machine, poses: str) -> None:  # type: ignore[no-untyp
 
 def test_loop_closure_and_link_length(machine) -> None:  # type: ignore[no-untyped-def]
     rng = np.random.default_rng(5)
+    done = 0
     for pose in _random_poses(machine, rng, 10):
         try:
             s = inverse_kinematics(machine, pose)
         except ConfigurationError:
             continue
+        done += 1
         S = machine.platform_joint_positions(pose)
         for i, ch in enumerate(machine.chains):
             np.testing.assert_allclose(ch.tip_position(s.joints[i]), S[:, i], atol=1e-12)
@@ -88,6 +90,7 @@ def test_loop_closure_and_link_length(machine) -> None:  # type: ignore[no-untyp
                 float(np.linalg.norm(ch.tip)),
                 rel_tol=1e-12,
             )
+    assert done >= 5
 
 
 def test_mmt_closed_form_matches_parameters_md() -> None:
@@ -112,18 +115,20 @@ def test_mmt_closed_form_matches_parameters_md() -> None:
 
 
 def test_newton_ik_equals_closed_form(machine) -> None:  # type: ignore[no-untyped-def]
+    if all(ch.joints[0].origin.any() for ch in machine.chains):
+        pytest.skip("swivel chains (prototype II) have no closed-form IK")
     rng = np.random.default_rng(11)
+    checked = 0
     for pose in _random_poses(machine, rng, 5):
         S = machine.platform_joint_positions(pose)
         for i, ch in enumerate(machine.chains):
-            try:
-                ref = _ik_pprs(ch, S[:, i], machine.branch[i])
-            except ConfigurationError:
-                continue
             if ch.joints[0].origin.any():
                 continue  # swivel chains have no closed form
+            ref = _ik_pprs(ch, S[:, i], machine.branch[i])
             q = _ik_newton(ch, S[:, i], ref + 0.05, 1e-13, 50)
             np.testing.assert_allclose(q, ref, atol=1e-9)
+            checked += 1
+    assert checked == 5 * len(machine.chains)
 
 
 def test_unreachable_pose_raises() -> None:

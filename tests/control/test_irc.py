@@ -113,6 +113,23 @@ def test_every_gain_inside_range_is_stable_and_end_is_a_crossing(scheme: str) ->
     assert _max_re(c.with_(**{gain: rng.hi * (1 + 1e-4)}), fam) > 0
 
 
+def test_range_with_positive_lower_end_starts_at_a_crossing() -> None:
+    # modified IRC with a feed-through violating eq. (5.4): small K are unstable, the
+    # stable K range (lo, inf) starts where a pole crosses the imaginary axis
+    fam = load_plant_ranges(n=2).subset(range(0, 65, 8))
+    c = IRCController("modified-irc", 2000.0, 20.0, -0.05, 20.0)
+    rng = stable_gain_range(c, fam)
+    assert rng.reference_stable and rng.lo > 0 and np.isinf(rng.hi)
+    for g in np.geomspace(rng.lo, 1e3 * rng.lo, 25)[1:]:
+        assert _max_re(c.with_(shift_gain=float(g)), fam) < 0
+    at = c.with_(shift_gain=rng.lo)
+    scale = float(np.max(np.abs(closed_loop_poles(at, fam))))
+    assert abs(_max_re(at, fam)) < 1e-6 * scale
+    assert _max_re(c.with_(shift_gain=rng.lo * (1 - 1e-4)), fam) > 0
+    below = stable_gain_range(c.with_(shift_gain=0.1), fam)
+    assert not below.reference_stable and not below.contains(0.1)
+
+
 def test_rs_range_closed_form_for_pure_integrator() -> None:
     # p = 0: the DC condition 1 + K_fb(0) G(0) = 0 with K_fb(0) = K (1 - 1/|delta|)
     # gives K_max = |delta| / (G0 (1 - |delta|)) -- parameters.md [D]: ~1.3 at delta = -0.1

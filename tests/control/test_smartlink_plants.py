@@ -60,3 +60,17 @@ def test_standard_irc_single_mode_stable_for_every_gain(
     rng = stable_gain_range(IRCController("standard-irc", 10.0, p, delta), fam)
     assert rng.reference_stable
     assert rng.hi == np.inf
+
+
+def test_model_object_overrides_and_zero_tip_mass() -> None:
+    # overrides apply to a loaded model object too (they used to be ignored), and a bare
+    # beam (0x tip mass) is a valid plant, as in collocated_plant_data
+    from flexpkm.models import load_model
+    from flexpkm.piezo import collocated_plant_data
+
+    mdl = load_model("smartlink")
+    moved = smartlink_family(mdl, [0.0, 1.0], overrides=["pzt.1.center=0.03"])
+    ref = collocated_plant_data(load_model("smartlink", ["pzt.1.center=0.03"]), [0.0, 1.0])
+    np.testing.assert_array_equal(moved.residues, ref.residues)
+    assert not np.allclose(moved.residues, smartlink_family(mdl, [0.0, 1.0]).residues)
+    assert moved.nominal == 1

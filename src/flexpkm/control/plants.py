@@ -372,21 +372,20 @@ def smartlink_family(
 ) -> PlantFamily:
     """Plant family from the smart-link model over a set of tip-mass scales.
 
-    Calls :func:`flexpkm.piezo.collocated_plant_data` (imported here, so the rest of
-    this module works without the piezo layer).
+    Calls :func:`flexpkm.piezo.collocated_plant_data`.
 
     Parameters
     ----------
     model : str, path or SmartLinkModel
         Model name/file (loaded with :func:`flexpkm.models.load_model`) or a model object.
     tip_mass_scales : sequence of float
-        Tip masses relative to the model's nominal tip mass [-].
+        Tip masses relative to the model's nominal tip mass [-] (>= 0).
     pair : int
         PZT pair (1-based) used as collocated actuator/sensor.
     n_modes : int
         Modes kept in the plant.
     overrides : sequence of str
-        ``--set`` style overrides applied when ``model`` is a name or path.
+        ``--set`` style overrides applied to the model.
     nominal_scale : float
         Scale marked as nominal (the closest one in ``tip_mass_scales``).
 
@@ -394,19 +393,14 @@ def smartlink_family(
     ----------
     Thesis eq. (5.2)-(5.3), section 5.4.1 (tip mass 1x to 4x).
     """
-    scales = check_array("tip_mass_scales", tip_mass_scales, ndim=1, lo=0.0, lo_open=True)
+    from flexpkm.models import load_model
+    from flexpkm.piezo import collocated_plant_data
+
+    scales = check_array("tip_mass_scales", tip_mass_scales, ndim=1, lo=0.0)
     if scales.size < 1:
         raise InputError("tip_mass_scales must hold at least one value")
-    try:
-        from flexpkm.piezo import collocated_plant_data
-    except ImportError as exc:
-        raise InputError(
-            "the smart-link plant needs flexpkm.piezo.collocated_plant_data, which is not "
-            "available in this build; use --plant-ranges FILE instead"
-        ) from exc
-    from flexpkm.models import load_model
-
-    mdl = load_model(model, list(overrides)) if isinstance(model, (str, Path)) else model
+    # load_model applies the overrides to a loaded model object too (they were ignored)
+    mdl = load_model(model, list(overrides), kind="smartlink")
     data = collocated_plant_data(mdl, scales, pair=pair, n_modes=n_modes)
     nominal = int(np.argmin(np.abs(np.asarray(data.tip_mass_scale) - nominal_scale)))
     return PlantFamily(

@@ -173,3 +173,38 @@ def test_mmt_link_against_thesis_section_2_2_2(support: str, thesis_hz: float) -
         f[theory] = modal_analysis(assemble(frame), 1).freq_hz[0]
     assert f["euler-bernoulli"] == pytest.approx(thesis_hz, rel=1e-3)
     assert 0.94 < f["timoshenko"] / f["euler-bernoulli"] < 0.97
+
+
+def test_portal_frame_sway_stiffness_matches_slope_deflection() -> None:
+    """Textbook structure from a model file (``portal_frame``): clamped feet, columns of
+    height h, beam of span L.  Slope-deflection (antisymmetric sway, inextensible members)
+    gives k = 24 E I_c / h^3 (a + 6 b) / (4 a + 6 b), a = I_c / h, b = I_b / L (with
+    b = I_b/(2h) this is Chopra, *Dynamics of Structures*, 4th ed., eq. 1.3.5).  The FE
+    keeps the axial stretch of the columns under the overturning moment, which adds
+    compliance of order 2 h^3 / (L^2 E A_c) (0.4 % here): the Euler–Bernoulli FE must be
+    softer, within 0.5 %."""
+    from flexpkm.fem import assemble, load_frame
+
+    frame = load_frame("portal_frame")
+    fe = assemble(frame, options={"theory": "euler-bernoulli"})
+    col, beam = frame.elements[0], frame.elements[1]
+    E = col.material.youngs_modulus
+    a_ = col.section.iz / 1.0  # sway bends the columns about local z (reference = global x)
+    b_ = beam.section.iz / 1.0  # h = L = 1 m
+    k = 24.0 * E * a_ * (a_ + 6.0 * b_) / (4.0 * a_ + 6.0 * b_)
+    c_fe = fe.static_compliance("tcp", dofs=3)[0, 0]
+    assert 1.0 < c_fe * k < 1.005, c_fe * k
+    # the axial stretch really is what separates them: members 1000x stiffer axially
+    from dataclasses import replace
+
+    stiff = replace(
+        frame,
+        elements=tuple(
+            replace(e, section=replace(e.section, area=1e3 * e.section.area))
+            for e in frame.elements
+        ),
+    )
+    c_stiff = assemble(stiff, options={"theory": "euler-bernoulli"}).static_compliance(
+        "tcp", dofs=3
+    )[0, 0]
+    assert abs(c_stiff * k - 1.0) < 1e-5, c_stiff * k

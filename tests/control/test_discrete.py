@@ -54,6 +54,22 @@ def test_zoh_is_step_invariant() -> None:
     np.testing.assert_allclose(sig.lfilter(d.b, d.a, np.ones(60)), y, rtol=1e-9, atol=1e-9)
 
 
+def test_zoh_lag_is_the_holds_half_sample() -> None:
+    # The ZOH equivalent misses the 1 dB / 5 deg goal only by the hold's half-sample lag
+    # e^{-i w T/2} (18 deg at fs/10; Franklin et al. sec. 6.3.1): with that lag put on the
+    # continuous standard-IRC controller (strictly proper) it is within 1 dB and 5 deg
+    # below fs/10.  For the shifted schemes (direct feed-through K) ZOH is further off,
+    # which is why prewarped Tustin is the default.
+    fs = 4000.0
+    c = CTRL[0]
+    w = 2 * np.pi * np.linspace(1.0, fs / 10, 300)
+    ratio = discretise(c, fs, "zoh").frf(w) / (-c.feedback_frf(w) * np.exp(-0.5j * w / fs))
+    assert np.max(np.abs(20 * np.log10(np.abs(ratio)))) < 1.0
+    assert np.max(np.abs(np.degrees(np.angle(ratio)))) < 5.0
+    raw = discretise(c, fs, "zoh").frf(w[-1:]) / -c.feedback_frf(w[-1:])
+    assert np.degrees(np.angle(raw[0])) == pytest.approx(-18.0, abs=0.5)
+
+
 def test_prewarp_is_exact_at_its_frequency() -> None:
     c = CTRL[0]
     d = discretise(c, 4000.0, "prewarp", prewarp_hz=800.0)

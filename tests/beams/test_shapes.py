@@ -216,3 +216,13 @@ def test_mass_families_satisfy_closed_form_frequency_equations() -> None:
         assert np.all(np.abs(g(lam, rr)) / scale < 1e-11)
         # and each is a simple root: the equation changes sign across it
         assert np.all(g(lam * (1 - 1e-6), rr) * g(lam * (1 + 1e-6), rr) < 0)
+
+
+def test_sweep_methods_check_their_arguments() -> None:
+    sw = shape_sweep("fixed-mass", [1.0], 2)
+    with pytest.raises(InputError, match="link"):
+        sw.freq_hz("mmt")  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="mode"):
+        sw.plot(UNIT, mode=2)
+    with pytest.raises(InputError, match="beta_l"):
+        UNIT.omega("x")

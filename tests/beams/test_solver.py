@@ -394,3 +394,42 @@ def test_near_rigid_modes_on_tiny_springs(k: float) -> None:
     np.testing.assert_allclose(modes.omega[:2], np.sqrt(w2), rtol=1e-9)
     free_free = solve_modes(Beam(segs, E.free(), E.free()), 1)
     assert modes.omega[2] == pytest.approx(free_free.omega[0], rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("options", "needle"),
+    [
+        (3, "options must be a mapping"),
+        ({"rtol": -1.0}, "rtol"),
+        ({"rtol": "x"}, "rtol"),
+        ({"max_bisections": 0}, "max_bisections"),
+        ({"check_count": "no"}, "check_count"),
+    ],
+)
+def test_bad_solver_options(options: object, needle: str) -> None:
+    from flexpkm.errors import InputError
+
+    beam = uniform(E.fixed(), E.free())
+    with pytest.raises(InputError, match=needle):
+        solve_modes(beam, 2, options=options)  # type: ignore[arg-type]
+
+
+def test_bad_count_and_dsm_arguments() -> None:
+    from flexpkm.beams import dynamic_stiffness
+    from flexpkm.errors import InputError
+
+    beam = uniform(E.fixed(), E.free())
+    for bad in (float("nan"), math.inf, "1"):
+        with pytest.raises(InputError, match="omega"):
+            count_below(beam, bad)  # type: ignore[arg-type]
+        with pytest.raises(InputError, match="omega"):
+            dynamic_stiffness(beam, bad)  # type: ignore[arg-type]
+    assert count_below(beam, -1.0) == 0
+    with pytest.raises(InputError, match="omega"):
+        dynamic_stiffness(beam, -1.0)
+    with pytest.raises(InputError, match="subdivide"):
+        dynamic_stiffness(beam, 1.0, subdivide=0)
+    with pytest.raises(InputError, match="beam"):
+        count_below("beam", 1.0)  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="include_rigid"):
+        assumed_mode_matrices(solve_modes(beam, 1), include_rigid="yes")  # type: ignore[arg-type]

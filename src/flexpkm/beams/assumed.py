@@ -146,6 +146,8 @@ def assumed_mode_matrices(
     ----------
     Thesis ch. 2.1.3–2.1.4; Meirovitch (2001) sec. 8.5.
     """
+    if not isinstance(include_rigid, bool):
+        raise InputError(f"include_rigid must be True or False, got {include_rigid!r}")
     modes: BeamModes | None = None
     if isinstance(shapes, BeamModes):
         modes = shapes

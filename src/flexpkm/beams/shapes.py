@@ -97,7 +97,7 @@ class LinkProperties:
 
     def omega(self, beta_l: ArrayLike) -> Array:
         """Natural frequency [rad/s] from the frequency parameter ``beta L``."""
-        return np.asarray(beta_l, dtype=float) ** 2 * self.omega_scale
+        return np.asarray(check_array("beta_l", beta_l), dtype=float) ** 2 * self.omega_scale
 
     @classmethod
     def from_model(cls, model: PKMModel) -> LinkProperties:
@@ -260,11 +260,13 @@ class ShapeSweep:
 
     def omega(self, link: LinkProperties) -> Array:
         """Natural frequencies [rad/s] for ``link``, shape ``(n_r, n_modes)``."""
+        if not isinstance(link, LinkProperties):
+            raise InputError(f"link must be LinkProperties, got {type(link).__name__}")
         return readonly(link.omega(self.beta_l))
 
     def freq_hz(self, link: LinkProperties) -> Array:
         """Natural frequencies [Hz] for ``link``, shape ``(n_r, n_modes)``."""
-        return readonly(link.omega(self.beta_l) / (2.0 * math.pi))
+        return readonly(self.omega(link) / (2.0 * math.pi))
 
     def records(self, link: LinkProperties) -> list[dict[str, Any]]:
         """One JSON-ready record per mass ratio (the ``flexpkm shapes --json`` objects)."""
@@ -294,11 +296,13 @@ class ShapeSweep:
 
     def plot(self, link: LinkProperties, ax: Any = None, *, mode: int = 0, **kw: Any) -> Any:
         """Plot the ``mode``-th flexible frequency [Hz] versus mass ratio (log axis)."""
+        mode = check_int("mode", mode, lo=0, hi=self.beta_l.shape[1] - 1)
+        f = self.freq_hz(link)
         if ax is None:
             from flexpkm.plotting import new_figure
 
             _, ax = new_figure()
-        ax.semilogx(self.mass_ratios, self.freq_hz(link)[:, mode], label=self.name, **kw)
+        ax.semilogx(self.mass_ratios, f[:, mode], label=self.name, **kw)
         ax.set_xlabel("mass ratio r")
         ax.set_ylabel("frequency [Hz]")
         return ax

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
-from flexpkm._validation import check_array, check_int, check_options, readonly
+from flexpkm._validation import check_array, check_int, check_options, check_real, readonly
 from flexpkm.beams._special import (
     basis,
     basis_kind,
@@ -120,6 +120,10 @@ def dynamic_stiffness(beam: Beam, omega: float, *, subdivide: int = 1) -> tuple[
     j0 : int
         Number of clamped–clamped piece frequencies below ``omega``.
     """
+    if not isinstance(beam, Beam):
+        raise InputError(f"beam must be a Beam, got {type(beam).__name__}")
+    omega = check_real("omega", omega, lo=0.0)
+    subdivide = check_int("subdivide", subdivide, lo=1, hi=1000)
     K, j0, _ = _assemble(beam, omega, subdivide)
     return K, j0
 
@@ -229,12 +233,29 @@ def count_below(beam: Beam, omega: float) -> int:
     eigenvalues inaccurate, so there the count is taken on the same beam with every
     segment cut into two or three pieces (the count is invariant under subdivision; the
     poles move).  Beams with very short, stiff segments (non-dimensional segment stiffness
-    ``(EI_s / EI_max) (L / L_s)^3 > 1e8``) are counted in extended precision (mpmath).
+    ``(EI_s / EI_max) (L / L_s)^3 > 1e8``) are counted in extended precision (mpmath),
+    and so is every count at a frequency so low (whole-beam ``beta L < 1e-2``) that the
+    inertia terms drown in the rounding of the static stiffness (near-rigid modes on
+    very soft end springs).
+
+    Parameters
+    ----------
+    beam : Beam
+    omega : float
+        Trial frequency [rad/s], finite; ``omega <= 0`` gives 0.
+
+    Raises
+    ------
+    InputError
+        If ``omega`` is not a finite real number.
 
     References
     ----------
     Wittrick & Williams (1971).
     """
+    if not isinstance(beam, Beam):
+        raise InputError(f"beam must be a Beam, got {type(beam).__name__}")
+    omega = check_real("omega", omega)
     if omega <= 0.0:
         return 0
     if _contrast(beam) > _MP_CONTRAST:
@@ -523,6 +544,23 @@ def _gauss(n: int) -> tuple[Array, Array]:
     return readonly(x), readonly(w)
 
 
+def _check_solver_options(options: Mapping[str, Any] | None) -> dict[str, Any]:
+    if options is not None and not isinstance(options, Mapping):
+        raise InputError(f"options must be a mapping, got {type(options).__name__}")
+    opts = check_options(
+        "options", dict(options) if options is not None else None, _DEFAULT_OPTIONS
+    )
+    opts["rtol"] = check_real("options['rtol']", opts["rtol"], lo=1e-15, hi=1e-3)
+    opts["max_bisections"] = check_int(
+        "options['max_bisections']", opts["max_bisections"], lo=20, hi=10_000
+    )
+    if not isinstance(opts["check_count"], bool):
+        raise InputError(
+            f"options['check_count'] must be True or False, got {opts['check_count']!r}"
+        )
+    return opts
+
+
 def solve_modes(
     beam: Beam, n_modes: int, *, options: Mapping[str, Any] | None = None, **kwargs: Any
 ) -> BeamModes:
@@ -561,9 +599,7 @@ def solve_modes(
     if not isinstance(beam, Beam):
         raise InputError(f"beam must be a Beam, got {type(beam).__name__}")
     n_modes = check_int("n_modes", n_modes, lo=1, hi=1000)
-    opts = check_options(
-        "options", dict(options) if options is not None else None, _DEFAULT_OPTIONS
-    )
+    opts = _check_solver_options(options)
     rigid = _rigid_basis(beam)
     n_rigid = rigid.shape[1]
     target = n_rigid + n_modes

@@ -126,3 +126,18 @@ def test_help_still_exits_0() -> None:
     res = run_cli("shapes", "--help")
     assert res.exit_code == 0
     assert "--mass-ratio" in res.stdout
+
+
+def test_report_cli_bad_input(tmp_path: Path) -> None:
+    afile = tmp_path / "a.txt"
+    afile.write_text("x")
+    for args, needle in (
+        (["--only", "no_such_section"], "unknown section"),
+        (["--out", str(afile)], "existing file"),
+        (["--out", ""], "--out"),
+    ):
+        res = run_cli("report", *args)
+        assert res.exit_code == 2, (args, res.stderr)
+        assert needle in res.stderr
+        assert len(res.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "index.html").exists()

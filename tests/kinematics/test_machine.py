@@ -143,7 +143,11 @@ def test_joint_range_raises() -> None:
         inverse_kinematics(m, m.home + np.array([0, 0, 0.1, 0, 0, 0]))
     q = inverse_kinematics(m, m.home).actuated.copy()
     q[1] = 1.0  # slide far beyond the column
-    with pytest.raises(ConfigurationError, match="outside its range"):
+    with pytest.raises(ConfigurationError, match=r"= 1 m is outside its range \[0.25, 0.39\] m"):
+        forward_kinematics(m, q)
+    q = inverse_kinematics(m, m.home).actuated.copy()
+    q[0] = math.radians(40.0)  # rail angles are reported in degrees, like the CLI takes them
+    with pytest.raises(ConfigurationError, match=r"= 40 deg is outside its range \[-30, 30\] deg"):
         forward_kinematics(m, q)
 
 

@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from flexpkm._validation import check_options, readonly
 from flexpkm.errors import ConfigurationError, ConvergenceError, InputError
-from flexpkm.kinematics.chain import Chain, _cross, rot_z
+from flexpkm.kinematics.chain import Chain, Joint, _cross, rot_z
 
 Array = NDArray[np.float64]
 
@@ -254,6 +254,14 @@ def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def _joint_value(j: Joint, v: float, lo: float, hi: float) -> str:
+    """``"<v> is outside its range [lo, hi]"`` in deg for revolute, m for prismatic joints."""
+    if j.kind == "R":
+        v, lo, hi = (math.degrees(x) for x in (v, lo, hi))
+        return f"{v:.6g} deg is outside its range [{lo:.6g}, {hi:.6g}] deg"
+    return f"{v:.6g} m is outside its range [{lo:.6g}, {hi:.6g}] m"
+
+
 def _check_limits(ch: Chain, q: Array, where: str) -> None:
     for j, v in zip(ch.joints, q, strict=True):
         if j.limits is not None:
@@ -261,8 +269,7 @@ def _check_limits(ch: Chain, q: Array, where: str) -> None:
             tol = 1e-12 * max(1.0, abs(lo), abs(hi))
             if not lo - tol <= v <= hi + tol:
                 raise ConfigurationError(
-                    f"{where}: {ch.name} joint {j.name!r} = {v:.6g} is outside its range "
-                    f"[{lo:.6g}, {hi:.6g}]"
+                    f"{where}: {ch.name} joint {j.name!r} = {_joint_value(j, v, lo, hi)}"
                 )
 
 
@@ -591,8 +598,8 @@ def _fk_newton(
                     lo, hi = j.limits
                     if not lo - 1e-12 <= v <= hi + 1e-12:
                         raise ConfigurationError(
-                            f"forward kinematics: {ch.name} joint {j.name!r} = {v:.6g} is "
-                            f"outside its range [{lo:.6g}, {hi:.6g}]"
+                            f"forward kinematics: {ch.name} joint {j.name!r} = "
+                            f"{_joint_value(j, v, lo, hi)}"
                         )
     passive_idx = [
         [k for k in range(ch.n_joints) if k not in machine._actuated_index[i]]

@@ -62,6 +62,9 @@ def test_models_are_frozen() -> None:
         ("nonsense", "dotted.key=value"),
         ("link.length=", "missing value"),
         ("link.length.x=1", "link.length"),
+        # TOML booleans are not numbers (pydantic alone would read true as 1.0)
+        ("link.length=true", "link.length: input should be a number, not a boolean"),
+        ("materials.steel.density=false", "not a boolean"),
     ],
 )
 def test_bad_overrides_name_the_key(override: str, fragment: str) -> None:

@@ -2,18 +2,28 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
+
+
+def _not_bool(value: Any) -> Any:
+    """Reject booleans where a number is expected (pydantic would read ``true`` as 1.0)."""
+    if isinstance(value, bool):
+        raise ValueError("input should be a number, not a boolean")
+    return value
+
+
+_Number = Annotated[float, BeforeValidator(_not_bool)]
 
 #: A finite float > 0 (lengths, moduli, densities) [SI].
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+Positive = Annotated[_Number, Field(gt=0, allow_inf_nan=False)]
 #: A finite float >= 0 (masses, inertias, damping ratios) [SI].
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+NonNegative = Annotated[_Number, Field(ge=0, allow_inf_nan=False)]
 #: A finite float of any sign.
-Real = Annotated[float, Field(allow_inf_nan=False)]
+Real = Annotated[_Number, Field(allow_inf_nan=False)]
 #: A damping ratio in [0, 1).
-DampingRatio = Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]
+DampingRatio = Annotated[_Number, Field(ge=0, lt=1, allow_inf_nan=False)]
 
 
 class ModelBase(BaseModel):

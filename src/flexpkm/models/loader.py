@@ -143,6 +143,8 @@ def _format_errors(exc: ValidationError, label: str, overridden: set[str]) -> st
     for err in exc.errors():
         loc = ".".join(str(p + 1) if isinstance(p, int) else str(p) for p in err["loc"])
         msg = err["msg"]
+        if err["type"] == "value_error" and msg.startswith("Value error, "):
+            msg = msg[len("Value error, ") :]  # a validator's own message says it all
         if err["type"] == "extra_forbidden":
             what = "unknown --set key" if loc in overridden else "unknown key"
             lines.append(f"{what} {loc!r}")

@@ -2,8 +2,9 @@
 
 flexpkm's pipeline — kinematics (forward kinematics of the Table 3.2 joint values), frame
 build, sparse assembly, Sturm-checked modal analysis (20 modes) and the vectorised modal
-FRF (eq. 3.2) — against a dense baseline on the same assembled model: ``scipy.linalg.eigh``
-of the full dense (K, M) pencil followed by the same modal superposition.  Goal (issue 3):
+FRF (eq. 3.2) — against a dense baseline on the same model: the same build and assembly,
+``scipy.linalg.eigh`` of the full dense (K, M) pencil (no Sturm check) and the same modal
+superposition.  Goal (issue 3):
 the whole flexpkm pipeline in < 100 ms; the ratio to the dense eigen-solution is printed.
 """
 
@@ -74,11 +75,14 @@ def main() -> bool:
 
     fe = assemble(machine_frame(model, CONFIG).frame)
     K, M = fe.K.toarray(), fe.M.toarray()
-    P = fe.point_matrix("tcp").toarray()
 
     def dense() -> object:
+        """Same build and assembly, then a dense eigh of the full pencil and the FRF."""
         import scipy.linalg as sla
 
+        fe_d = assemble(machine_frame(model, CONFIG).frame)
+        K, M = fe_d.K.toarray(), fe_d.M.toarray()
+        P = fe_d.point_matrix("tcp").toarray()
         lam, phi = sla.eigh(K, M)
         w = np.sqrt(np.clip(lam[:N_MODES], 0, None))
         C = P @ phi[:, :N_MODES]
@@ -104,7 +108,7 @@ def main() -> bool:
         "build + 20 modes + 3x3 FRF (1000 freq)",
         t,
         t_dense,
-        "dense scipy.linalg.eigh + FRF",
+        "same build + dense scipy.linalg.eigh + FRF",
         goal_s=0.1,
     )
 

@@ -29,6 +29,14 @@ def test_configuration_frfs_peaks() -> None:
         assert np.min(np.abs(frf.modes_hz - res.dominant_hz[k])) <= spacing
         assert res.first_mode_hz[k] == pytest.approx(frf.modes_hz[0])
     assert res.to_dict()["dominant_direction"] == list(res.dominant_direction)
+    # distinct modes: a subsequence of the modes with no two within 1e-4 of each other
+    for k, frf in enumerate(res.frfs):
+        d = res.distinct_modes_hz(k)
+        assert set(d) <= set(frf.modes_hz) and d[0] == frf.modes_hz[0]
+        assert np.all(np.diff(d) > 1e-4 * d[1:])
+        assert all(np.min(np.abs(d - f) / f) <= 1e-4 for f in frf.modes_hz)
+    with pytest.raises(InputError, match="k must be in 0..1"):
+        res.distinct_modes_hz(2)
     with pytest.raises(InputError, match="no configurations"):
         configuration_frfs(model, [])
     one = configuration_frfs(model, "AA", w, n_modes=20)  # a bare name is one configuration

@@ -61,6 +61,18 @@ class ConfigurationFRFs:
     dominant_direction: tuple[str, ...]
     peak_amplitude: Array
 
+    def distinct_modes_hz(self, k: int, *, rtol: float = 1e-4) -> Array:
+        """Natural frequencies [Hz] of configuration ``k`` with repeated pairs merged.
+
+        Symmetric configurations have exactly repeated pairs (e.g. the platform's x and y
+        translations); a frequency within ``rtol`` (relative) of the previous one is dropped.
+        """
+        if not 0 <= k < len(self.frfs):
+            raise InputError(f"k must be in 0..{len(self.frfs) - 1}, got {k!r}")
+        f = np.asarray(self.frfs[k].modes_hz)
+        keep = np.concatenate([[True], np.diff(f) > rtol * f[1:]])
+        return readonly(f[keep].copy())
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (without the FRF curves)."""
         return {

@@ -109,24 +109,18 @@ def build(ctx: ReportContext) -> Section:
         )[0]
     )
 
-    def distinct(f: np.ndarray) -> np.ndarray:
-        """Natural frequencies with repeated (symmetry) pairs merged."""
-        keep = np.concatenate([[True], np.diff(f) > 1e-4 * f[1:]])
-        out: np.ndarray = np.asarray(f)[keep]
-        return out
-
     rows3 = [
         [
             name,
             float(p3.first_mode_hz[k]),
-            float(distinct(p3.frfs[k].modes_hz)[1]),
+            float(p3.distinct_modes_hz(k)[1]),
             float(p3.dominant_hz[k]),
             p3.dominant_direction[k],
             *(float(v) for v in p3.peak_amplitude[:, k]),
         ]
         for k, name in enumerate(p3.configurations)
     ]
-    h3 = distinct(p3.frfs[0].modes_hz)[:2]
+    h3 = p3.distinct_modes_hz(0)[:2]
     zeta = m3.damping.zeta if isinstance(m3.damping.zeta, float) else m3.damping.zeta[0]
     ratio = p3.peak_amplitude.max(axis=1) / p3.peak_amplitude.min(axis=1)
     head2 = [

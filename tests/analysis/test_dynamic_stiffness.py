@@ -292,3 +292,23 @@ def test_stiffness_scaling_maps_the_frf(seed: int, s: float) -> None:
     H1 = frf_modal(m1, w).H
     H2 = frf_modal(m2, np.sqrt(s) * w).H
     np.testing.assert_allclose(H2 * s, H1, rtol=1e-7, atol=1e-9 * np.abs(H1).max())
+
+
+@pytest.mark.parametrize(
+    ("name", "config"), [("mmt", "Offset"), ("prototype2", "CC"), ("prototype3", "AA")]
+)
+def test_machine_models_reciprocal_and_modal_equals_direct(name: str, config: str) -> None:
+    """Eqs. (3.2) and (3.3) agree on the whole-machine models (rigid links, slaved joint
+    nodes, rail springs), 6×6 with rotations, in an asymmetric configuration."""
+    from flexpkm.fem.pkm import machine_frame
+    from flexpkm.models import load_model
+
+    fe = assemble(machine_frame(load_model(name), config).frame)
+    ab = rayleigh_coefficients(0.03, 2 * math.pi * 50.0, 2 * math.pi * 1000.0)
+    modes = modal_analysis(fe, fe.n_dof, rayleigh=ab)
+    w = 2 * math.pi * np.linspace(5.0, 1000.0, 60)
+    Hd = frf_direct(fe, w, rotations=True, rayleigh=ab).H
+    Hm = frf_modal(modes, w, rotations=True).H
+    scale = np.abs(Hd).max()
+    np.testing.assert_allclose(Hd, np.swapaxes(Hd, 0, 1), atol=1e-10 * scale)
+    np.testing.assert_allclose(Hm, Hd, atol=1e-9 * scale)

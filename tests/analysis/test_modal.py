@@ -256,3 +256,34 @@ def test_mode_plot_and_nodal_displacements(tmp_path: Path) -> None:
     assert (tmp_path / "mode.png").stat().st_size > 0
     with pytest.raises(InputError, match="mode must be in 0..2"):
         modes.nodal_displacements(3)
+
+
+@pytest.mark.parametrize("name", ["mmt", "prototype2", "prototype3"])
+def test_machine_frequencies_scale_with_sqrt_of_every_stiffness(name: str) -> None:
+    """Every Young's modulus and every spring of a machine model file times s = 3 (not a
+    power of two, which would scale bit-exactly): every frequency times sqrt(3).  Catches a
+    stiffness hidden in the machine builder that the model file does not control."""
+    from flexpkm.fem.pkm import machine_frame
+    from flexpkm.models import load_model
+
+    s = 3.0
+    model = load_model(name)
+    st_ = model.structure
+    assert st_ is not None
+    keys = [
+        f"materials.{k}.youngs_modulus={v.youngs_modulus * s!r}" for k, v in model.materials.items()
+    ]
+    for f in (
+        "rail_stiffness",
+        "rail_rotational_stiffness",
+        "servo_stiffness",
+        "revolute_stiffness",
+    ):
+        v = getattr(st_, f)
+        if v is not None:
+            keys.append(f"structure.{f}={v * s!r}")
+    scaled = load_model(model, keys)
+    for config in (model.configurations[0].name, model.configurations[-1].name):
+        w1 = modal_analysis(assemble(machine_frame(model, config).frame), 20).omega
+        w2 = modal_analysis(assemble(machine_frame(scaled, config).frame), w1.size).omega
+        np.testing.assert_allclose(w2, np.sqrt(s) * w1, rtol=1e-9)

@@ -433,3 +433,39 @@ def test_bad_count_and_dsm_arguments() -> None:
         count_below("beam", 1.0)  # type: ignore[arg-type]
     with pytest.raises(InputError, match="include_rigid"):
         assumed_mode_matrices(solve_modes(beam, 1), include_rigid="yes")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("L", [1e-9, 1e-3, 1e4, 1e13])
+def test_frequency_parameters_are_unit_free(L: float) -> None:
+    # beta L depends only on the non-dimensional end data (k_t L^3 / EI, k_r L / EI,
+    # M / (m L), J / (m L^3)), not on the units: the same beams at very different lengths
+    # give the same beta L and the same rigid-mode count (a length-scaled rank test once
+    # counted the clamped end of a 1e13 m beam as free).
+    EI, m = 3.0 * L**2, 2.0
+
+    def ends(kt: float, kr: float, M: float, J: float, Lb: float, EIb: float, mb: float) -> E:
+        # end with non-dimensional data (kt, kr, M, J) on a beam (Lb, EIb, mb)
+        return E(kt * EIb / Lb**3, kr * EIb / Lb, M * mb * Lb, J * mb * Lb**3)
+
+    cases = [
+        ((math.inf, math.inf, 0, 0), (0, 0, 0, 0), 0),
+        ((math.inf, 0, 0, 0), (0, 0, 0.5, 0.01), 1),
+        ((0, 0, 0, 0), (0, 0, 0, 0), 2),
+        ((40.0, 3.0, 0, 0), (0, 0, 0.2, 0), 0),
+    ]
+    for left, right, n_rigid in cases:
+        lams = []
+        for Lb, EIb, mb in ((1.0, 3.0, 2.0), (L, EI, m)):
+            beam = Beam.uniform(Lb, EIb, mb, ends(*left, Lb, EIb, mb), ends(*right, Lb, EIb, mb))
+            modes = solve_modes(beam, 3)
+            assert modes.rigid_modes == n_rigid
+            lams.append(np.sqrt(modes.omega * Lb**2 / math.sqrt(EIb / mb)))
+        np.testing.assert_allclose(lams[1], lams[0], rtol=1e-10)
+
+
+def test_absurd_scales_are_rejected() -> None:
+    from flexpkm.errors import InputError
+
+    for seg in (Segment(1e-100, 1.0, 1.0), Segment(1e300, 1.0, 1.0), Segment(1e25, 1e-30, 1.0)):
+        with pytest.raises(InputError, match="rescale the units"):
+            solve_modes(Beam((seg,), E.fixed(), E.free()), 2)

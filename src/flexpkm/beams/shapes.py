@@ -93,7 +93,7 @@ class LinkProperties:
     @property
     def omega_scale(self) -> float:
         """``sqrt(EI / (m L^4))`` [rad/s]: ``omega = (beta L)^2 * omega_scale``."""
-        return math.sqrt(self.EI / (self.mass_per_length * self.length**4))
+        return math.sqrt(self.EI / self.mass_per_length) / self.length / self.length
 
     def omega(self, beta_l: ArrayLike) -> Array:
         """Natural frequency [rad/s] from the frequency parameter ``beta L``."""

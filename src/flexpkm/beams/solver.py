@@ -281,20 +281,23 @@ def count_below(beam: Beam, omega: float) -> int:
 def _rigid_basis(beam: Beam) -> Array:
     """Coefficients ``(a, b)`` of rigid shapes ``a + b x``, shape (2, n_rigid), mass-normalised."""
     L = beam.length
+    # constraints on (a, c) with c = b L (rigid shape a + c x / L): scale-free, so the rank
+    # test needs no length scale (with rows [1, L] a tolerance ~ L counted a clamped end
+    # of a 1e30 m beam as free)
     rows = []
     if beam.left.translational_stiffness > 0:
         rows.append([1.0, 0.0])
     if beam.left.rotational_stiffness > 0:
         rows.append([0.0, 1.0])
     if beam.right.translational_stiffness > 0:
-        rows.append([1.0, L])
+        rows.append([1.0, 1.0])
     if beam.right.rotational_stiffness > 0:
         rows.append([0.0, 1.0])
     if rows:
         C = np.array(rows)
         _, sv, vt = np.linalg.svd(C)
-        rank = int(np.sum(sv > 1e-12 * max(1.0, L)))
-        N = vt[rank:].T
+        rank = int(np.sum(sv > 1e-12))
+        N = vt[rank:].T / np.array([1.0, L])[:, None]  # back to (a, b)
     else:
         N = np.eye(2)
     if N.shape[1] == 0:
@@ -544,6 +547,27 @@ def _gauss(n: int) -> tuple[Array, Array]:
     return readonly(x), readonly(w)
 
 
+#: Accepted range of the beam's length [m] and frequency scale sqrt(EI / (m L^4)) [rad/s]:
+#: far beyond any physical beam, but inside it omega^2, L^3 and the DSM entries stay
+#: representable in double precision.
+_LENGTH_RANGE = (1e-30, 1e30)
+_OMEGA_RANGE = (1e-60, 1e60)
+
+
+def _check_scales(beam: Beam) -> None:
+    L = beam.length
+    w_ref = min(math.sqrt(s.EI / s.mass_per_length) for s in beam.segments) / L / L
+    for name, v, unit, (lo, hi) in (
+        ("length", L, "m", _LENGTH_RANGE),
+        ("frequency scale sqrt(EI / (m L^4))", w_ref, "rad/s", _OMEGA_RANGE),
+    ):
+        if not lo <= v <= hi:
+            raise InputError(
+                f"beam {name} = {v:.3g} {unit} is outside [{lo:g}, {hi:g}]: rescale the "
+                "units (the solver works in double precision)"
+            )
+
+
 def _check_solver_options(options: Mapping[str, Any] | None) -> dict[str, Any]:
     if options is not None and not isinstance(options, Mapping):
         raise InputError(f"options must be a mapping, got {type(options).__name__}")
@@ -600,6 +624,7 @@ def solve_modes(
         raise InputError(f"beam must be a Beam, got {type(beam).__name__}")
     n_modes = check_int("n_modes", n_modes, lo=1, hi=1000)
     opts = _check_solver_options(options)
+    _check_scales(beam)
     rigid = _rigid_basis(beam)
     n_rigid = rigid.shape[1]
     target = n_rigid + n_modes
@@ -659,7 +684,8 @@ def solve_modes(
         if lo <= 0.0:
             raise ConvergenceError(
                 f"natural frequency {k} lies below {hi:.3g} rad/s, too close to zero to "
-                "resolve (an end spring this soft is best modelled as absent: a rigid mode)"
+                "resolve in double precision (a near-rigid mode: an end spring this soft, "
+                "or an end mass this heavy, is best modelled as absent / as a locked end)"
             )
         kinds = _kinds_at(beam, hi)
 

@@ -279,7 +279,7 @@ def test_joint_dashpot_modal_share_tracks_direct_solution() -> None:
 
 
 @settings(max_examples=8)
-@given(st.integers(0, 10_000), st.sampled_from([0.5, 3.0]))
+@given(st.integers(0, 10_000), st.sampled_from([0.3, 3.0]))
 def test_stiffness_scaling_maps_the_frf(seed: int, s: float) -> None:
     """Every stiffness times s: H_s(sqrt(s) w) = H(w) / s (same modal damping).
 

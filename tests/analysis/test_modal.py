@@ -97,9 +97,10 @@ def test_sturm_check_catches_a_missed_mode(monkeypatch: pytest.MonkeyPatch, dens
 
 
 @settings(max_examples=15)
-@given(SEEDS, st.sampled_from([0.25, 4.0, 100.0]))
+@given(SEEDS, st.sampled_from([0.3, 3.0, 100.0]))
 def test_scaling_youngs_modulus_scales_frequencies_by_sqrt(seed: int, s: float) -> None:
-    """omega ~ sqrt(E): every stiffness (members and joint springs) scaled by s."""
+    """omega ~ sqrt(E): every stiffness (members and joint springs) scaled by s (no power
+    of two: those scale every floating-point operation exactly and prove little)."""
     w1 = modal_analysis(assemble(random_frame(seed)), 6).omega
     w2 = modal_analysis(assemble(random_frame(seed, e_scale=s)), 6).omega
     np.testing.assert_allclose(w2, np.sqrt(s) * w1, rtol=1e-8)

@@ -7,7 +7,9 @@ import pytest
 
 from flexpkm.control import IRCController, load_plant_ranges
 from flexpkm.control.qft import (
+    bounds_are_connected,
     disturbance_bounds,
+    forbidden_intervals,
     margins_from_mu,
     nichols,
     robust_stability_bounds,
@@ -115,3 +117,40 @@ def test_threads_give_identical_bounds() -> None:
     c = disturbance_bounds(tpl, 0.3, threads=1)
     d = disturbance_bounds(tpl, 0.3, threads=2)
     np.testing.assert_array_equal(c.lo_db, d.lo_db)
+
+
+@pytest.mark.parametrize(
+    ("kind", "spec"),
+    [("robust_stability", 1.2), ("robust_stability", 2.0), ("robust_stability", 0.8),
+     ("disturbance", 0.5), ("disturbance", 5.0)],
+)  # fmt: skip
+def test_hull_and_connectivity_vs_brute_force(kind: str, spec: float) -> None:
+    """The bound is the hull of the plants' forbidden intervals: the float64 per-plant
+    intervals reproduce the (float32) bounds, and ``bounds_are_connected`` is False exactly
+    where the brute-force forbidden set has a gap (the hull is conservative there)."""
+    tpl = _template()
+    ph = np.linspace(-357.0, 0.0, 12)
+    lo, hi = forbidden_intervals(tpl, kind, spec, ph)
+    fn = robust_stability_bounds if kind == "robust_stability" else disturbance_bounds
+    b = fn(tpl, spec, ph)
+    none = np.all(np.isnan(hi), axis=1)
+    np.testing.assert_array_equal(np.isnan(b.hi_db), none)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h_lo = 20 * np.log10(np.nanmin(np.where(none[:, None, :], 1.0, lo), axis=1))
+        h_hi = 20 * np.log10(np.nanmax(np.where(none[:, None, :], 1.0, hi), axis=1))
+    some = ~none
+    np.testing.assert_allclose(b.lo_db[some], h_lo[some], atol=2e-4)
+    np.testing.assert_allclose(b.hi_db[some], h_hi[some], atol=2e-4)
+    conn = bounds_are_connected(lo, hi)
+    n_gaps = 0
+    for j in range(tpl.omega.shape[0]):
+        for k, phi in enumerate(ph):
+            _, bad = _brute(tpl, j, phi, spec, "rs" if kind == "robust_stability" else "dist")
+            idx = np.flatnonzero(bad)
+            brute_connected = idx.size == 0 or idx[-1] - idx[0] + 1 == idx.size
+            assert bool(conn[j, k]) == brute_connected, (j, phi)
+            n_gaps += not brute_connected
+    if kind == "robust_stability" and spec > 1:
+        assert n_gaps > 0  # the case exists on this template: the test exercises it
+    with pytest.raises(InputError, match="kind"):
+        forbidden_intervals(tpl, "tracking", spec)

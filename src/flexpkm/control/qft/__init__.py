@@ -8,7 +8,9 @@ Thesis section 5.3; Houpis, Rasmussen, Garcia-Sanz, *Quantitative Feedback Theor
 from flexpkm.control.qft.bounds import (
     QFTBounds,
     Template,
+    bounds_are_connected,
     disturbance_bounds,
+    forbidden_intervals,
     margins_from_mu,
     nichols,
     robust_stability_bounds,
@@ -19,7 +21,9 @@ from flexpkm.control.qft.bounds import (
 __all__ = [
     "QFTBounds",
     "Template",
+    "bounds_are_connected",
     "disturbance_bounds",
+    "forbidden_intervals",
     "margins_from_mu",
     "nichols",
     "robust_stability_bounds",

@@ -15,9 +15,11 @@ Each plant forbids an interval of ``g``; the bound at ``(w, phi)`` is the hull
 so a nominal loop whose Nichols point lies outside ``[g_lo, g_hi]`` at each frequency
 meets the specification for every plant.  The hull is exact where the union is one
 interval and conservative where it has gaps (allowed gains between two plants' forbidden
-intervals are reported as forbidden): on a 12-plant IRC template such gaps occur at
-15-35 % of the (frequency, phase) points for ``mu > 1`` and none for ``mu <= 1``
-(tests/control/test_qft.py compares the hull with a brute-force gain grid).
+intervals are reported as forbidden); :func:`forbidden_intervals` gives every plant's
+interval (float64) and :func:`bounds_are_connected` says where the hull is exact.  On a
+12-plant IRC template gaps occur at 15-35 % of the (frequency, phase) points for
+``mu > 1`` and none for ``mu <= 1`` (tests/control/test_qft.py checks both against a
+brute-force gain grid).
 
 References
 ----------
@@ -40,13 +42,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_int, check_real, readonly
+from flexpkm._validation import check_array, check_choice, check_int, check_real, readonly
 from flexpkm.errors import InputError
 
 __all__ = [
     "QFTBounds",
     "Template",
+    "bounds_are_connected",
     "disturbance_bounds",
+    "forbidden_intervals",
     "margins_from_mu",
     "nichols",
     "robust_stability_bounds",
@@ -275,7 +279,8 @@ def robust_stability_bounds(
 
 _WORK = np.float32
 """Working precision of the (n_freq, n_plants, n_phase) kernels: float32 halves the memory
-traffic; bounds are then exact to ~1e-5 dB, far below any QFT specification."""
+traffic; bounds then agree with the float64 :func:`forbidden_intervals` to ~1e-4 dB, far
+below any QFT specification."""
 
 
 class _Buffers:
@@ -434,6 +439,103 @@ def disturbance_bounds(
     return QFTBounds(
         "disturbance", tpl.omega, readonly(np.array(ph)), readonly(lo), readonly(hi), readonly(dd)
     )
+
+
+def forbidden_intervals(
+    tpl: Template, kind: str, spec: ArrayLike, phase_deg: ArrayLike | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Each plant's forbidden interval of the nominal-loop gain, in float64 (reference).
+
+    Parameters
+    ----------
+    tpl : Template
+    kind : {"robust_stability", "disturbance"}
+        ``|L/(1+L)| <= mu`` (eq. 5.8) or ``|P/(1+L)| <= delta_d`` (eq. 5.11).
+    spec : float or array_like, shape (n_freq,)
+        ``mu`` or ``delta_d`` (> 0).
+    phase_deg : array_like, shape (n_phase,), optional
+        Nominal-loop phases [deg] (default 361 phases over ``-360 .. 0``).
+
+    Returns
+    -------
+    lo, hi : ndarray, shape (n_freq, n_plants, n_phase)
+        Linear nominal-loop gains ``(lo, hi)`` forbidden by each plant (``hi = inf``:
+        unbounded above, ``lo = 0``: from zero); NaN where the plant forbids nothing.
+        The hull over the plant axis is what :func:`robust_stability_bounds` and
+        :func:`disturbance_bounds` return (in dB).
+
+    References
+    ----------
+    Thesis eqs. (5.8), (5.11); Chait & Yaniv (1993).
+    """
+    check_choice("kind", kind, ("robust_stability", "disturbance"))
+    ph = _phases(phase_deg)
+    v = _spec("spec", spec, tpl.omega.shape[0])
+    r = tpl.P / tpl.P[tpl.nominal][None, :]
+    a, th = np.abs(r).T[:, :, None], np.angle(r).T[:, :, None]  # (n_freq, n_plants, 1)
+    c = np.cos(np.radians(ph)[None, None, :] + th)  # cos(phi + theta_i)
+    sp = v[:, None, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if kind == "robust_stability":
+            m2 = sp * sp
+            qa = 1.0 - m2  # (1 - mu^2) x^2 - 2 mu^2 c x - mu^2 > 0 is forbidden
+            disc = m2 * m2 * c * c + m2 * qa
+            root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+            # mu > 1 (qa < 0): forbidden between the roots when both are positive
+            x1 = (m2 * c + root) / qa
+            x2 = (m2 * c - root) / qa
+            lo_gt = np.minimum(x1, x2)
+            hi_gt = np.maximum(x1, x2)
+            ok_gt = (disc >= 0) & (lo_gt > 0)
+            # mu < 1 (qa > 0): forbidden above the positive root
+            x_lt = (m2 * c + root) / qa
+            # mu = 1: -2 c x - 1 > 0, forbidden above -1/(2c) when c < 0
+            x_eq = np.where(c < 0, -0.5 / c, np.nan)
+            lo_x = np.where(qa < 0, np.where(ok_gt, lo_gt, np.nan), np.where(qa > 0, x_lt, x_eq))
+            hi_x = np.where(
+                qa < 0, np.where(ok_gt, hi_gt, np.nan), np.where(np.isnan(lo_x), np.nan, np.inf)
+            )
+        else:
+            rho2 = (np.abs(tpl.P).T[:, :, None] / sp) ** 2
+            disc = c * c - 1.0 + rho2  # x^2 + 2 c x + 1 - rho^2 < 0 is forbidden
+            root = np.sqrt(np.where(disc > 0, disc, np.nan))
+            hi_x = -c + root
+            lo_x = np.maximum(-c - root, 0.0)
+            bad = ~(hi_x > 0)
+            hi_x = np.where(bad, np.nan, hi_x)
+            lo_x = np.where(bad, np.nan, lo_x)
+    return readonly(lo_x / a), readonly(hi_x / a)
+
+
+def bounds_are_connected(lo: ArrayLike, hi: ArrayLike) -> NDArray[np.bool_]:
+    """Whether the plants' forbidden intervals form one interval, per frequency and phase.
+
+    Parameters
+    ----------
+    lo, hi : array_like, shape (n_freq, n_plants, n_phase)
+        From :func:`forbidden_intervals`.
+
+    Returns
+    -------
+    ndarray of bool, shape (n_freq, n_phase)
+        True where the bound's hull is exact (also where nothing is forbidden); False where
+        allowed gains lie between forbidden intervals (the hull is conservative there).
+    """
+    lo_a = np.asarray(lo, dtype=float)
+    hi_a = np.asarray(hi, dtype=float)
+    if lo_a.ndim != 3 or lo_a.shape != hi_a.shape:
+        raise InputError(
+            f"lo and hi must have one shape (n_freq, n_plants, n_phase), got {lo_a.shape}, "
+            f"{hi_a.shape}"
+        )
+    key = np.where(np.isnan(lo_a), np.inf, lo_a)
+    order = np.argsort(key, axis=1)
+    lo_s = np.take_along_axis(key, order, axis=1)
+    hi_s = np.take_along_axis(np.where(np.isnan(hi_a), -np.inf, hi_a), order, axis=1)
+    reach = np.maximum.accumulate(hi_s, axis=1)
+    # a gap: the next interval starts strictly after everything before it ended
+    gap = np.isfinite(lo_s[:, 1:]) & (lo_s[:, 1:] > reach[:, :-1])
+    return readonly(~np.any(gap, axis=1))
 
 
 def worst_case_magnitude(H: ArrayLike) -> NDArray[np.float64]:

@@ -64,3 +64,28 @@ def test_redundancy_frfs_same_tool_pose_other_joints() -> None:
     assert not np.allclose(res.peak_amplitude[:, 0], res.peak_amplitude[:, 1], rtol=0.1)
     with pytest.raises(InputError, match="rolls_deg"):
         redundancy_frfs(model, pose, [])
+
+
+def test_prototype_results_against_the_thesis() -> None:
+    """Thesis comparisons that the model files were built to reproduce (their [E] notes):
+
+    * prototype II, Table 3.3: the dominant-mode frequencies rank AA > Home > CC > BB
+      (104.9, 130.3, 100.1, 102.3 Hz); the values themselves are not reproduced
+      (model: ~77 / 177 / 45 / 69 Hz, [E] dimensions);
+    * prototype III, Fig. 3.15: first mode 85 Hz (the platform mass was chosen for it,
+      so this checks the fit) and a second, distinct mode at 157 Hz, which is a prediction
+      (model: 171 Hz, 9 % high).
+    """
+    from flexpkm.analysis.machine import configuration_frfs
+    from flexpkm.report.sections.s03_prototypes import THESIS_P3_HOME, THESIS_TABLE_3_3
+
+    w = 2 * np.pi * np.linspace(1.0, 400.0, 800)
+    p2 = configuration_frfs(load_model("prototype2"), list(THESIS_TABLE_3_3), w)
+    ours = dict(zip(p2.configurations, p2.dominant_hz, strict=True))
+    assert sorted(ours, key=ours.__getitem__) == sorted(
+        THESIS_TABLE_3_3, key=THESIS_TABLE_3_3.__getitem__
+    )
+    p3 = configuration_frfs(load_model("prototype3"), ["Home"], w)
+    f1, f2 = p3.distinct_modes_hz(0)[:2]
+    assert f1 == pytest.approx(THESIS_P3_HOME[0], rel=0.02)
+    assert 1.0 < f2 / THESIS_P3_HOME[1] < 1.15

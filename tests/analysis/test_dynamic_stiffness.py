@@ -203,6 +203,10 @@ def test_bad_frequency_input() -> None:
     with pytest.raises(TypeError, match="unexpected keyword"):
         frf_modal(modes, [1.0], point="tip", zeta=0.1)
     assert isinstance(frf_modal(modes, [1.0], point="tip"), FRFResult)
+    with pytest.raises(InputError, match="^rotations must be True or False"):
+        frf_modal(modes, [1.0], point="tip", rotations="yes")  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="^point must be"):
+        frf_direct(fe, [1.0], point=3)  # type: ignore[arg-type]
     for bad in ((math.nan, 0.0), ("a", 0.0), (1.0, 2.0, 3.0), (-1.0, 0.0), (math.inf, 0.0)):
         with pytest.raises(InputError, match="^rayleigh"):
             frf_direct(fe, [1.0], point="tip", rayleigh=bad)  # type: ignore[arg-type]

@@ -215,6 +215,10 @@ def _omega(omega: ArrayLike) -> Array:
 
 
 def _selection(fe: FEModel, point: str, rotations: bool) -> tuple[sp.csr_matrix, tuple[str, ...]]:
+    if not isinstance(rotations, bool | np.bool_):
+        raise InputError(f"rotations must be True or False, got {rotations!r}")
+    if not isinstance(point, str):
+        raise InputError(f"point must be an output-point name (str), got {point!r}")
     nd = 6 if rotations else 3
     return fe.point_matrix(point, dofs=nd), _LABELS[:nd]
 

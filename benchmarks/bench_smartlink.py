@@ -88,7 +88,7 @@ def main() -> bool:
         return max(float(np.max(np.abs(x[i] / ref[i] - 1))) for i in (0, 1))
 
     ok = True
-    t_mine = 0.0
+    t_mine = t_base = 0.0
     for horizon in (math.inf, links[0].horizon):
         label = "t = inf" if math.isinf(horizon) else f"t = {horizon:g} s"
         ref = reference(horizon)
@@ -113,7 +113,9 @@ def main() -> bool:
         ok &= e_mine < 1e-8
     print(
         f"   whole sweep incl. beam solves: {t_models + t_mine:.2f} s "
-        f"(beam solves {100 * t_models / (t_models + t_mine):.0f} %)"
+        f"(beam solves {100 * t_models / (t_models + t_mine):.0f} %; with the per-system "
+        f"Gramians {t_models + t_base:.2f} s, "
+        f"ratio {(t_models + t_base) / (t_models + t_mine):.2f}x)"
     )
     return ok
 

@@ -91,6 +91,7 @@ def test_rotary_inertia_ratio() -> None:
         (["--set", "link.length=-1"], "link.length"),
         (["--model", "/nonexistent/file.toml"], "file.toml"),
         (["--plot", "x.txt"], "--plot"),
+        (["--plot", ""], "--plot must name a file"),
         (["--mass-ratio", "1,,2"], "empty item"),
         (["--mass-ratio", "linspace:1:2:100000000"], "at most"),
         (["--mass-ratio", "logspace:0:1:5"], "logspace bounds"),

@@ -64,6 +64,8 @@ def register(app: typer.Typer) -> None:
         from flexpkm.errors import InputError
         from flexpkm.models import load_model
 
+        if plot is not None and not plot.strip():
+            raise InputError("--plot must name a file (.png, .pdf, .svg or .jpg), got ''")
         if plot and not plot.lower().endswith((".png", ".pdf", ".svg", ".jpg", ".jpeg")):
             raise InputError(f"--plot must end in .png, .pdf, .svg or .jpg, got {plot!r}")
         names: list[str] = []

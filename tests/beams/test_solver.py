@@ -469,3 +469,85 @@ def test_absurd_scales_are_rejected() -> None:
     for seg in (Segment(1e-100, 1.0, 1.0), Segment(1e300, 1.0, 1.0), Segment(1e25, 1e-30, 1.0)):
         with pytest.raises(InputError, match="rescale the units"):
             solve_modes(Beam((seg,), E.fixed(), E.free()), 2)
+
+
+@pytest.mark.parametrize("soft", [1e-7, 1e-10, 1e-13])
+def test_near_coincident_pairs_against_transfer_matrix(soft: float) -> None:
+    # Two clamped halves joined by a short, very soft and light segment: the modes come in
+    # pairs (in phase / out of phase) split by ~soft, down to ~1e-9 relative.  Every root
+    # must be found once: each agrees with an independent extended-precision
+    # transfer-matrix root, and that determinant changes sign across each root with the
+    # same sign just above a root as just below the next (no member of a pair skipped).
+    import mpmath
+
+    from tests.reference.beams_fe import transfer_matrix_characteristic as tm
+
+    segs = [(1.0, 1.0, 1.0), (0.01, soft, 1e-9), (1.0, 1.0, 1.0)]
+    fixed = (math.inf, math.inf, 0.0, 0.0)
+    beam = Beam(tuple(Segment(*s) for s in segs), E.fixed(), E.fixed())
+    modes = solve_modes(beam, 6)
+    w = modes.omega
+    split = (w[1::2] - w[::2]) / w[::2]
+    assert np.all(split > 0) and split.min() < 1e5 * soft  # really near-coincident
+
+    def f(x: float) -> object:
+        return tm(segs, fixed, fixed, x)
+
+    delta = 0.01 * split.min()
+    signs = [
+        (mpmath.sign(f(v * (1 - delta))), mpmath.sign(f(v * (1 + delta)))) for v in w
+    ]  # fmt: skip
+    for k, (below, above) in enumerate(signs):
+        assert below * above < 0, k
+        if k + 1 < len(signs):
+            assert above == signs[k + 1][0], k
+    for v, (below, _) in zip(w, signs, strict=True):
+        a, b = v * (1 - delta), v * (1 + delta)  # bisection of the reference's sign change
+        for _ in range(60):
+            mid = 0.5 * (a + b)
+            if mpmath.sign(f(mid)) == below:
+                a = mid
+            else:
+                b = mid
+        assert 0.5 * (a + b) == pytest.approx(v, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("segs", "left", "right"),
+    [
+        # very short, very stiff segment in a pinned-free beam (one rigid rotation)
+        ([(0.5, 1.0, 1.0), (1e-6, 1e12, 1.0), (0.5, 1.0, 1.0)], (math.inf, 0, 0, 0), (0, 0, 0, 0)),
+        # huge end masses at both ends of a free-free stepped beam (two rigid modes)
+        ([(1.0, 1.0, 1.0), (0.3, 2.0, 3.0)], (0, 0, 1e8, 0), (0, 0, 1e8, 1.0)),
+        # stiff and soft rotational springs at pinned ends
+        ([(1.0, 1.0, 1.0), (0.5, 3.0, 2.0)], (math.inf, 1e8, 0, 0), (math.inf, 1e-3, 0, 0)),
+    ],
+)
+def test_hard_cases_against_transfer_matrix(
+    segs: list[tuple[float, float, float]],
+    left: tuple[float, float, float, float],
+    right: tuple[float, float, float, float],
+) -> None:
+    # Ten flexible modes of beams where a double-precision FE reference is itself
+    # ill-conditioned: each root brackets a sign change of the independent
+    # extended-precision transfer-matrix determinant (to 1e-10 relative), and the sign
+    # just above a root equals the sign just below the next one (no single root skipped
+    # in between; the solver's own Wittrick-Williams check guards against the rest).
+    import mpmath
+
+    from tests.reference.beams_fe import transfer_matrix_characteristic as tm
+
+    beam = Beam(tuple(Segment(*s) for s in segs), EndCondition(*left), EndCondition(*right))
+    modes = solve_modes(beam, 10)
+    signs = [
+        tuple(mpmath.sign(tm(segs, left, right, v * (1 + d))) for d in (-1e-10, 1e-10))
+        for v in modes.omega
+    ]
+    for k, (below, above) in enumerate(signs):
+        assert below * above < 0, k
+        if k + 1 < len(signs):
+            assert above == signs[k + 1][0], k
+    # and nothing between 0 and the first root (rigid modes sit at 0 exactly)
+    lowest = modes.omega[0]
+    grid = lowest * np.geomspace(1e-3, 1 - 1e-10, 40)
+    assert all(mpmath.sign(tm(segs, left, right, g)) == signs[0][0] for g in grid)

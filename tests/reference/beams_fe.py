@@ -88,3 +88,67 @@ def fe_frequencies(
     )[::-1]
     w2 = 1.0 / mu - sigma
     return np.sqrt(np.maximum(w2[n_rigid:], 0.0))
+
+
+def transfer_matrix_characteristic(
+    segments: Sequence[tuple[float, float, float]],
+    left: EndSpec,
+    right: EndSpec,
+    omega: float,
+    dps: int = 50,
+) -> object:
+    """Characteristic function of the exact transfer-matrix method in extended precision.
+
+    The state ``(w, w', EI w'', EI w''')`` is carried from x = 0 to x = L through the
+    classical field transfer matrix of each uniform segment (Krylov–Duncan functions
+    ``(cosh u ± cos u)/2``, ``(sinh u ± sin u)/2``; Pestel & Leckie, *Matrix Methods in
+    Elastomechanics*, 1963, ch. 5) in ``mpmath`` at ``dps`` digits, starting from the two
+    states that satisfy the left-end conditions; the 2 x 2 determinant of the right-end
+    conditions vanishes exactly at the natural frequencies.  It is an entire function of
+    ``omega`` (no poles), shares no code with :mod:`flexpkm.beams`, and its sign changes
+    at every simple root.  End conditions as in :func:`fe_frequencies` (with the same
+    sign convention: ``EI w''' + (k_t - omega^2 M) w = 0`` at x = 0).
+    """
+    import mpmath as mp
+
+    with mp.workdps(dps):
+        w = mp.mpf(omega)
+
+        def conv(v: float) -> object:
+            return mp.inf if math.isinf(v) else mp.mpf(v)
+
+        kt, kr, M, J = (conv(v) for v in left)
+        if kt == mp.inf and kr == mp.inf:
+            states = [[0, 0, 1, 0], [0, 0, 0, 1]]
+        elif kt == mp.inf:
+            states = [[0, 1, kr - w * w * J, 0], [0, 0, 0, 1]]
+        elif kr == mp.inf:
+            states = [[1, 0, 0, -(kt - w * w * M)], [0, 0, 1, 0]]
+        else:
+            states = [[1, 0, 0, -(kt - w * w * M)], [0, 1, kr - w * w * J, 0]]
+        Y = [[mp.mpf(x) for x in s] for s in states]
+        for L, EI, m in segments:
+            L, EI, m = mp.mpf(L), mp.mpf(EI), mp.mpf(m)
+            b = (w * w * m / EI) ** mp.mpf(0.25)
+            u = b * L
+            s1 = (mp.cosh(u) + mp.cos(u)) / 2
+            s2 = (mp.sinh(u) + mp.sin(u)) / 2
+            s3 = (mp.cosh(u) - mp.cos(u)) / 2
+            s4 = (mp.sinh(u) - mp.sin(u)) / 2
+            T = [
+                [s1, s2 / b, s3 / (EI * b**2), s4 / (EI * b**3)],
+                [b * s4, s1, s2 / (EI * b), s3 / (EI * b**2)],
+                [EI * b**2 * s3, EI * b * s4, s1, s2 / b],
+                [EI * b**3 * s2, EI * b**2 * s3, b * s4, s1],
+            ]
+            Y = [[sum(T[i][j] * y[j] for j in range(4)) for i in range(4)] for y in Y]
+        kt, kr, M, J = (conv(v) for v in right)
+
+        def rows(y: list) -> list:  # type: ignore[type-arg]
+            return [
+                y[0] if kt == mp.inf else -y[3] + (kt - w * w * M) * y[0],
+                y[1] if kr == mp.inf else y[2] + (kr - w * w * J) * y[1],
+            ]
+
+        a, c = rows(Y[0]), rows(Y[1])
+        return a[0] * c[1] - a[1] * c[0]

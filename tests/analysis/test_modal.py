@@ -288,3 +288,28 @@ def test_machine_frequencies_scale_with_sqrt_of_every_stiffness(name: str) -> No
         w1 = modal_analysis(assemble(machine_frame(model, config).frame), 20).omega
         w2 = modal_analysis(assemble(machine_frame(scaled, config).frame), w1.size).omega
         np.testing.assert_allclose(w2, np.sqrt(s) * w1, rtol=1e-9)
+
+
+@pytest.mark.parametrize("config", ["Home", "CC"])
+def test_machine_sparse_shift_invert_equals_dense(config: str) -> None:
+    """The machine models are small enough for the dense path by default; the sparse
+    Lanczos path (used above ``dense_below`` dofs) must give the same Sturm-checked modes,
+    including the exact symmetric pairs of the Home configuration."""
+    from flexpkm.fem.pkm import machine_frame
+    from flexpkm.models import load_model
+
+    fe = assemble(machine_frame(load_model("prototype3"), config).frame)
+    dense = modal_analysis(fe, 20)
+    sparse = modal_analysis(fe, 20, options=EIGSH)
+    assert dense.sturm_checked and sparse.sturm_checked
+    assert sparse.n_modes == dense.n_modes
+    np.testing.assert_allclose(sparse.omega, dense.omega, rtol=1e-9)
+    # same invariant subspaces: the projector onto the modes agrees (pairs may rotate)
+    Pd = dense.shapes @ dense.shapes.T @ fe.M
+    Ps = sparse.shapes @ sparse.shapes.T @ fe.M
+    np.testing.assert_allclose(
+        Ps @ dense.shapes, dense.shapes, atol=1e-6 * np.abs(dense.shapes).max()
+    )
+    np.testing.assert_allclose(
+        Pd @ sparse.shapes, sparse.shapes, atol=1e-6 * np.abs(sparse.shapes).max()
+    )

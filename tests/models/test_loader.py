@@ -65,12 +65,20 @@ def test_models_are_frozen() -> None:
         # TOML booleans are not numbers (pydantic alone would read true as 1.0)
         ("link.length=true", "link.length: input should be a number, not a boolean"),
         ("materials.steel.density=false", "not a boolean"),
+        ("structure.rail_stiffness=true", "structure.rail_stiffness: input should be a number"),
+        ("kinematics.chain_angles_deg=[true, 120, 240]", "not a boolean"),
+        ("structure.link_elements=true", "not a boolean"),
     ],
 )
 def test_bad_overrides_name_the_key(override: str, fragment: str) -> None:
     model = "smartlink" if override.startswith("pzt") else "mmt"
     with pytest.raises(ModelFileError, match=fragment.replace(".", r"\.")):
         load_model(model, [override])
+
+
+def test_booleans_only_where_the_schema_has_one() -> None:
+    kin = load_model("mmt", ["kinematics.adjustable_radius=true"]).kinematics
+    assert kin is not None and kin.adjustable_radius is True
 
 
 def test_incomplete_file_names_missing_key(tmp_path: Path) -> None:

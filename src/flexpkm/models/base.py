@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import typing
 from typing import Annotated, Any
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo, field_validator
 
 
 def _not_bool(value: Any) -> Any:
@@ -26,10 +27,29 @@ Real = Annotated[_Number, Field(allow_inf_nan=False)]
 DampingRatio = Annotated[_Number, Field(ge=0, lt=1, allow_inf_nan=False)]
 
 
+def _allows_bool(annotation: Any) -> bool:
+    """Whether a field annotation admits ``bool`` (directly, in a union or as list items)."""
+    if annotation is bool:
+        return True
+    return any(_allows_bool(arg) for arg in typing.get_args(annotation) if not isinstance(arg, str))
+
+
 class ModelBase(BaseModel):
     """Base of every schema block: frozen, unknown keys rejected."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_booleans_for_numbers(cls, value: Any, info: ValidationInfo) -> Any:
+        """A TOML ``true``/``false`` only where the schema asks for a bool (pydantic alone
+        reads ``true`` as 1 or 1.0 in any numeric field, or list of them)."""
+        field = cls.model_fields.get(info.field_name or "")
+        if field is not None and not _allows_bool(field.annotation):
+            items = value if isinstance(value, list) else [value]
+            if any(isinstance(v, bool) for v in items):
+                raise ValueError("input should be a number, not a boolean")
+        return value
 
 
 class Material(ModelBase):

@@ -160,16 +160,24 @@ def test_fuzz_loader_never_crashes(
     parent: object = raw
     for p in path[:-1]:
         parent = parent[p]  # type: ignore[index]
+    old = parent[path[-1]]  # type: ignore[index]
+    new: object = None
     if data.draw(st.booleans()):
-        parent[path[-1]] = data.draw(_values)  # type: ignore[index]
+        new = parent[path[-1]] = data.draw(_values)  # type: ignore[index]
     else:
         del parent[path[-1]]  # type: ignore[union-attr, attr-defined]
     f = tmp_path_factory.mktemp("fuzz") / "m.toml"
     f.write_text(_dump(raw))
+    # a NaN, or a boolean where the file had none, is never a valid value
+    must_fail = (isinstance(new, float) and math.isnan(new)) or (
+        isinstance(new, bool) and not isinstance(old, bool)
+    )
     try:
         load_model(f)
     except ModelFileError as exc:
         assert str(exc).startswith("model file")
+    else:
+        assert not must_fail, (path, new)
 
 
 @given(text=st.text(max_size=200))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import typing
 from typing import Annotated, Any
 
@@ -43,12 +44,14 @@ class ModelBase(BaseModel):
     @classmethod
     def _no_booleans_for_numbers(cls, value: Any, info: ValidationInfo) -> Any:
         """A TOML ``true``/``false`` only where the schema asks for a bool (pydantic alone
-        reads ``true`` as 1 or 1.0 in any numeric field, or list of them)."""
+        reads ``true`` as 1 or 1.0 in any numeric field, or list of them); never a NaN."""
+        items = value if isinstance(value, list) else [value]
+        if any(isinstance(v, float) and math.isnan(v) for v in items):
+            raise ValueError("input should be a number, not NaN")
         field = cls.model_fields.get(info.field_name or "")
-        if field is not None and not _allows_bool(field.annotation):
-            items = value if isinstance(value, list) else [value]
-            if any(isinstance(v, bool) for v in items):
-                raise ValueError("input should be a number, not a boolean")
+        bools = any(isinstance(v, bool) for v in items)
+        if bools and field is not None and not _allows_bool(field.annotation):
+            raise ValueError("input should be a number, not a boolean")
         return value
 
 

@@ -510,6 +510,11 @@ def test_near_coincident_pairs_against_transfer_matrix(soft: float) -> None:
             else:
                 b = mid
         assert 0.5 * (a + b) == pytest.approx(v, rel=1e-12)
+    # the two shapes of each pair are distinct and mass-orthonormal (an unequilibrated
+    # null vector mixed them: |M - I| ~ 1 at a 1e-9 split)
+    mats = assumed_mode_matrices(modes)
+    np.testing.assert_allclose(mats.mass, np.eye(6), atol=1e-5)
+    np.testing.assert_allclose(mats.stiffness, np.diag(w**2), atol=1e-5 * w[-1] ** 2)
 
 
 @pytest.mark.parametrize(

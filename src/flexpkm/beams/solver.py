@@ -568,6 +568,30 @@ def _check_scales(beam: Beam) -> None:
             )
 
 
+def _null_vector(A: Array) -> Array:
+    """Right null vector of ``A`` after Ruiz row/column equilibration.
+
+    Segments of very different stiffness give rows and columns of very different size
+    (EI ratios enter the moment and shear continuity rows); unscaled, the SVD's smallest
+    singular vector is then polluted by rounding in the large entries.  Scaling ``D_r A
+    D_c`` keeps the null space (mapped by ``D_c``) and makes it well determined.
+    """
+    dr = np.ones(A.shape[0])
+    dc = np.ones(A.shape[1])
+    B = A.copy()
+    for _ in range(8):
+        r = np.sqrt(np.max(np.abs(B), axis=1))
+        c = np.sqrt(np.max(np.abs(B), axis=0))
+        r[r == 0] = 1.0
+        c[c == 0] = 1.0
+        B = B / r[:, None] / c[None, :]
+        dr /= r
+        dc /= c
+    _, _, vt = np.linalg.svd(B)
+    v = dc * vt[-1]
+    return np.asarray(v / np.linalg.norm(v), dtype=float)
+
+
 def _check_solver_options(options: Mapping[str, Any] | None) -> dict[str, Any]:
     if options is not None and not isinstance(options, Mapping):
         raise InputError(f"options must be a mapping, got {type(options).__name__}")
@@ -741,9 +765,7 @@ def solve_modes(
                 )
         i = k - n_rigid - 1
         omegas[i] = root
-        A = _coefficient_matrix(beam, root, kinds)
-        _, _, vt = np.linalg.svd(A)
-        c = vt[-1].reshape(beam.n_segments, 4)
+        c = _null_vector(_coefficient_matrix(beam, root, kinds)).reshape(beam.n_segments, 4)
         coefs[i] = c
         betas[i] = _betas(beam, root)
         kinds_all.append(kinds)

@@ -556,3 +556,9 @@ def test_hard_cases_against_transfer_matrix(
     lowest = modes.omega[0]
     grid = lowest * np.geomspace(1e-3, 1 - 1e-10, 40)
     assert all(mpmath.sign(tm(segs, left, right, g)) == signs[0][0] for g in grid)
+    # rigid and flexible shapes orthonormal with the end masses, K = diag(omega^2)
+    mats = assumed_mode_matrices(modes, include_rigid=True)
+    n = modes.rigid_modes + 10
+    w2 = np.concatenate((np.zeros(modes.rigid_modes), modes.omega**2))
+    np.testing.assert_allclose(mats.mass, np.eye(n), atol=1e-9)
+    np.testing.assert_allclose(mats.stiffness, np.diag(w2), atol=1e-11 * w2.max())

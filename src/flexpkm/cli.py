@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> None:
         typer.echo(_usage_line(exc), err=True)
         sys.exit(int(getattr(exc, "exit_code", 2)))
     # non-standalone mode returns the exit code of typer.Exit, else the command's value
-    sys.exit(rv if isinstance(rv, int) else 0)
+    sys.exit(rv if isinstance(rv, int) and not isinstance(rv, bool) else 0)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -16,7 +16,8 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; rename it over ``path`` on success.
 
     The temporary file keeps the target's suffix so that writers that infer a format
-    from the name (matplotlib's ``savefig``) keep working.
+    from the name (matplotlib's ``savefig``) keep working.  Missing parent directories
+    are created; the final file gets the usual ``0666 & ~umask`` permissions.
     """
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -24,6 +25,11 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         prefix=f".{target.stem}.", suffix=target.suffix or ".tmp", dir=target.parent
     )
     os.close(fd)
+    # mkstemp creates the file with mode 0600 and the rename keeps it; give the result
+    # the permissions an ordinary open() would (0666 less the umask).
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
     tmp_path = Path(tmp)
     try:
         yield tmp_path

@@ -135,7 +135,7 @@ def test_report_cli_bad_input(tmp_path: Path) -> None:
     for args, needle in (
         (["--only", "no_such_section"], "unknown section"),
         (["--out", str(afile)], "existing file"),
-        (["--out", ""], "--out"),
+        (["--out", ""], "out_dir"),
     ):
         res = run_cli("report", *args)
         assert res.exit_code == 2, (args, res.stderr)

@@ -26,7 +26,11 @@ PlotOption = Annotated[
 
 
 def handle_errors(func: F) -> F:
-    """Turn flexpkm errors into one stderr line and exit status 2 (no traceback)."""
+    """Turn flexpkm errors and file-system errors into one stderr line and exit status 2.
+
+    ``OSError`` covers the paths a user gives (``--plot``, ``--export``, ``--out``): an
+    unwritable or invalid path is bad input, not a bug, so it gets no traceback either.
+    """
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
@@ -34,6 +38,10 @@ def handle_errors(func: F) -> F:
             return func(*args, **kwargs)
         except FlexpkmError as exc:
             typer.echo(f"error: {exc}", err=True)
+            raise typer.Exit(code=2) from None
+        except OSError as exc:
+            where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
+            typer.echo(f"error: cannot access{where}: {exc.strerror or exc}", err=True)
             raise typer.Exit(code=2) from None
 
     return wrapper  # type: ignore[return-value]

@@ -24,24 +24,8 @@ def register(app: typer.Typer) -> None:
         json_out: JsonOption = False,
     ) -> None:
         """Write report/index.html with one section per capability."""
-        from pathlib import Path
+        from flexpkm.report import build_report
 
-        from flexpkm.errors import InputError
-        from flexpkm.report import build_report, section_modules
-
-        if not out.strip():
-            raise InputError("--out must name a directory, got ''")
-        target = Path(out)
-        if target.exists() and not target.is_dir():
-            raise InputError(f"--out must be a directory, but {out!r} is an existing file")
-        if only is not None:
-            known = [m.__name__.rsplit(".", 1)[-1] for m in section_modules()]
-            unknown = [name for name in only if name not in known]
-            if unknown:
-                raise InputError(
-                    f"--only: unknown section(s) {', '.join(map(repr, unknown))}; "
-                    f"known: {', '.join(known)}"
-                )
         console = Console(stderr=True)
         with console.status("building report") as status:
             path = build_report(

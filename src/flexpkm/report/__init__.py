@@ -107,8 +107,29 @@ def build_report(
         Build only the sections whose module name is listed.
     progress : callable, optional
         Called with each section title before it is built.
+
+    Raises
+    ------
+    InputError
+        If ``out_dir`` is empty or an existing file, or ``only`` names an unknown section.
     """
+    from flexpkm.errors import InputError
+
+    if not str(out_dir).strip():
+        raise InputError("out_dir must name a directory, got ''")
     out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"out_dir must be a directory, but {str(out_dir)!r} is an existing file")
+    if only is not None:
+        if isinstance(only, str):
+            only = [only]
+        known = [m.__name__.rsplit(".", 1)[-1] for m in section_modules()]
+        unknown = [name for name in only if name not in known]
+        if unknown:
+            raise InputError(
+                f"only: unknown section(s) {', '.join(map(repr, unknown))}; "
+                f"known: {', '.join(known)}"
+            )
     out.mkdir(parents=True, exist_ok=True)
     ctx = ReportContext(out_dir=out, quick=quick)
     parts = []

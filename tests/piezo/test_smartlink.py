@@ -481,3 +481,40 @@ def test_plot_and_to_dict(nominal: object) -> None:
     d = nominal.to_dict()  # type: ignore[attr-defined]
     json.dumps(d)
     assert len(d["omega_rad_s"]) == 10 and len(d["residues"]) == 3
+
+
+@pytest.mark.parametrize("scale", [1e300, 1e7, float("inf"), float("nan"), -1.0])
+def test_tip_mass_scale_outside_the_accurate_range_is_an_input_error(scale: float) -> None:
+    # 1e300 overflowed in the polynomial inertia rule (OverflowError); above 1e6 the
+    # tip-mass-dominated residues lose their accuracy (see MAX_TIP_MASS_SCALE)
+    from flexpkm.piezo.smartlink import MAX_TIP_MASS_SCALE
+
+    assert MAX_TIP_MASS_SCALE == 1e6
+    with pytest.raises(InputError, match="tip_mass_scale"):
+        tip_properties("smartlink", scale)
+    with pytest.raises(InputError, match="tip_mass_scale"):
+        collocated_plant_data("smartlink", [1.0, scale])
+
+
+def test_tip_mass_scale_at_the_bound_is_accepted() -> None:
+    mdl = load_model("smartlink", kind="smartlink")
+    mass, inertia = tip_properties(mdl, 1e6)
+    assert mass == pytest.approx(1e6 * mdl.tip.mass)
+    # the embedded polynomial rule J = 5.34e-5 M + 3.20e-4 M^2 (parameters.md)
+    assert inertia == pytest.approx(5.34e-5 * mass + 3.20e-4 * mass**2)
+
+
+def test_overflowing_tip_inertia_is_an_error_not_an_overflow() -> None:
+    # a model whose tip mass makes J(M) overflow is rejected when loaded (ModelFileError
+    # naming the key), and inertia_at raises InputError for such a mass
+    with pytest.raises(ModelFileError, match="tip"):
+        load_model("smartlink", ["tip.mass=1e300"], kind="smartlink")
+    tip = load_model("smartlink", kind="smartlink").tip
+    with pytest.raises(InputError, match="not a finite number"):
+        tip.inertia_at(1e200)
+    with pytest.raises(InputError, match="tip mass"):
+        tip.inertia_at(float("nan"))
+    fixed = tip.model_copy(update={"inertia_rule": "proportional", "rotary_inertia": 1e300,
+                                   "inertia_coefficients": None})  # fmt: skip
+    with pytest.raises(InputError, match="not a finite number"):
+        fixed.inertia_at(1e300)

@@ -18,6 +18,21 @@ from flexpkm._cli._common import (
 )
 
 
+def check_tip_mass_scales(text: str) -> list[float]:
+    """Parse ``--tip-mass-scale`` and check every value is in [0, MAX_TIP_MASS_SCALE]."""
+    from flexpkm.errors import InputError
+    from flexpkm.piezo.smartlink import MAX_TIP_MASS_SCALE
+
+    scales = parse_float_list("--tip-mass-scale", text)
+    for s in scales:
+        if not 0.0 <= s <= MAX_TIP_MASS_SCALE:
+            raise InputError(
+                f"--tip-mass-scale values must be in [0, {MAX_TIP_MASS_SCALE:g}] (multiples of "
+                f"the nominal tip mass), got {s:g} in {text!r}"
+            )
+    return scales
+
+
 def register(app: typer.Typer) -> None:
     """Add the ``smartlink`` command to ``app``."""
 
@@ -60,9 +75,7 @@ def register(app: typer.Typer) -> None:
         if plot and not plot.lower().endswith((".png", ".pdf", ".svg", ".jpg", ".jpeg")):
             raise InputError(f"--plot must end in .png, .pdf, .svg or .jpg, got {plot!r}")
         mdl = load_model(model, set_ or (), kind="smartlink")
-        scales = parse_float_list("--tip-mass-scale", tip_mass_scale)
-        if any(s < 0 for s in scales):
-            raise InputError(f"--tip-mass-scale values must be >= 0, got {tip_mass_scale!r}")
+        scales = check_tip_mass_scales(tip_mass_scale)
         n_modes = check_int("--modes", modes, lo=1, hi=40)
         pairs = list(pair) if pair else None
         for p in pairs or []:

@@ -118,14 +118,33 @@ class Tip(ModelBase):
         return self
 
     def inertia_at(self, mass: float) -> float:
-        """Rotary inertia J [kg m^2] for a tip mass ``mass`` [kg] under ``inertia_rule``."""
-        if self.inertia_rule == "polynomial":
-            coeffs = self.inertia_coefficients or [0.0]
-            return float(sum(c * mass**k for k, c in enumerate(coeffs)))
-        j0 = 0.0 if self.rotary_inertia is None else self.rotary_inertia
-        if self.inertia_rule == "fixed":
-            return j0
-        return j0 * mass / self.mass if self.mass > 0 else j0
+        """Rotary inertia J [kg m^2] for a tip mass ``mass`` [kg] under ``inertia_rule``.
+
+        Raises
+        ------
+        InputError
+            If ``mass`` is not a finite number >= 0, or J for it is not a finite number
+            (e.g. the polynomial rule overflows for a huge mass).
+        """
+        from flexpkm._validation import check_nonnegative
+        from flexpkm.errors import InputError
+
+        m = check_nonnegative("tip mass", mass)
+        try:
+            if self.inertia_rule == "polynomial":
+                coeffs = self.inertia_coefficients or [0.0]
+                j = math.fsum(c * m**k for k, c in enumerate(coeffs))
+            else:
+                j0 = 0.0 if self.rotary_inertia is None else self.rotary_inertia
+                j = j0 if self.inertia_rule == "fixed" or self.mass <= 0 else j0 * m / self.mass
+        except OverflowError:
+            j = math.inf
+        if not math.isfinite(j):
+            raise InputError(
+                f"tip rotary inertia for a tip mass of {m:g} kg is not a finite number "
+                f"(tip.inertia_rule = {self.inertia_rule!r} overflows); use a smaller tip mass"
+            )
+        return float(j)
 
 
 class Sensor(ModelBase):

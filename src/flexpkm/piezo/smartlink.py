@@ -29,12 +29,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_int, check_nonnegative, readonly
+from flexpkm._validation import check_array, check_int, check_nonnegative, check_real, readonly
 from flexpkm.beams import Beam, BeamModes, EndCondition, Segment, solve_modes
 from flexpkm.errors import InputError
 from flexpkm.piezo.coefficients import actuator_coefficient, laminate_section, sensor_coefficient
 
 __all__ = [
+    "MAX_TIP_MASS_SCALE",
     "PlantData",
     "SmartLink",
     "collocated_plant_data",
@@ -43,6 +44,14 @@ __all__ = [
     "smartlink_beam",
     "tip_properties",
 ]
+
+
+#: Largest tip-mass scale accepted (a million times the nominal tip mass).  Beyond it the
+#: tip-mass-dominated modes (omega ~ 1/sqrt(M)) and their residues lose their accuracy in
+#: double precision (with the embedded model the mode-2 residue of pair 2 changes sign
+#: between 1e11 and 1e12, the mode-3 residues are off by 0.6 % at 1e16), and no platform
+#: weighs that much; the thesis uses 1x-10x (Table 5.1, Fig. 4.8).
+MAX_TIP_MASS_SCALE = 1.0e6
 
 
 def _load(model: Any) -> Any:
@@ -62,7 +71,7 @@ def tip_properties(model: Any, tip_mass_scale: float = 1.0) -> tuple[float, floa
     Thesis ch. 4.3 (tip mass 13.2 g), Table 5.1 (1x and 4x).
     """
     mdl = _load(model)
-    s = check_nonnegative("tip_mass_scale", tip_mass_scale)
+    s = check_real("tip_mass_scale", tip_mass_scale, lo=0.0, hi=MAX_TIP_MASS_SCALE)
     mass = s * mdl.tip.mass
     return mass, float(mdl.tip.inertia_at(mass))
 
@@ -91,8 +100,8 @@ def smartlink_beam(
     model : str, Path or SmartLinkModel
         Smart-link model (embedded name such as ``"smartlink"``, a TOML file or a model).
     tip_mass_scale : float
-        Tip mass as a multiple of the model's (>= 0); the rotary inertia follows the
-        model's ``tip.inertia_rule``.
+        Tip mass as a multiple of the model's, in [0, :data:`MAX_TIP_MASS_SCALE`]; the rotary
+        inertia follows the model's ``tip.inertia_rule``.
     uniform : bool
         Neglect the PZT patches' mass and stiffness (uniform-beam model, Fig. 4.4).
     pzt_thickness_scale : float
@@ -380,7 +389,7 @@ def smartlink(
     model : str, Path or SmartLinkModel
         Smart-link model (e.g. ``"smartlink"``, the embedded default).
     tip_mass_scale : float
-        Tip mass as a multiple of the model's (>= 0).
+        Tip mass as a multiple of the model's, in [0, :data:`MAX_TIP_MASS_SCALE`].
     n_modes : int
         Number of flexible modes kept (>= 1).
     uniform : bool
@@ -538,6 +547,8 @@ def collocated_plant_data(
     scales = np.asarray(check_array("tip_mass_scales", tip_mass_scales, ndim=1, lo=0.0))
     if scales.size == 0:
         raise InputError("tip_mass_scales must hold at least one value")
+    for s in scales:
+        check_real("tip_mass_scales[i]", s, lo=0.0, hi=MAX_TIP_MASS_SCALE)
     j = check_int("pair", pair, lo=1, hi=len(mdl.pzt)) - 1
     n = check_int("n_modes", n_modes, lo=1)
     om = np.zeros((scales.size, n))

@@ -151,3 +151,33 @@ def test_c_header_compiles_and_matches_sosfilt(tmp_path) -> None:  # type: ignor
     x = np.ones(n)
     x[0] = 0.0
     np.testing.assert_allclose(y_c, sig.sosfilt(d.sos(), x), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("fs", [1e300, 1.0000001e7, float("inf"), float("nan"), 0.0, -4000.0])
+def test_sample_rate_outside_0_to_1e7_hz_is_an_input_error(fs: float) -> None:
+    # 1e300 Hz made scipy's bilinear fail with AttributeError (overflowed prewarping)
+    from flexpkm.control import MAX_FS_HZ, check_fs_hz, sampled_gain_limit
+    from flexpkm.control.discrete import zoh_plant
+
+    assert MAX_FS_HZ == 1e7
+    fam = table51_family()
+    with pytest.raises(InputError, match="fs_hz"):
+        check_fs_hz(fs)
+    with pytest.raises(InputError, match="fs_hz"):
+        discretise(CTRL[0], fs, "prewarp", prewarp_hz=300.0)
+    with pytest.raises(InputError, match="fs_hz"):
+        check_sample_rate(fs, fam, [1, 3])
+    with pytest.raises(InputError, match="fs_hz"):
+        zoh_plant(fam, 0, fs)
+    with pytest.raises(InputError, match="fs_hz"):
+        sampled_gain_limit(CTRL[0], fam, fs_hz=fs)
+
+
+def test_sample_rate_at_the_bound_is_stable_and_close_to_continuous() -> None:
+    # at 1e7 Hz the prewarped-Tustin controller equals the continuous one to round-off
+    # far below fs (the bound keeps the discretisation meaningful, not merely finite)
+    from flexpkm.control import MAX_FS_HZ
+
+    d = discretise(CTRL[0], MAX_FS_HZ, "prewarp", prewarp_hz=300.0)
+    w = 2 * np.pi * np.linspace(1.0, 1000.0, 50)
+    np.testing.assert_allclose(d.frf(w), -CTRL[0].feedback_frf(w), rtol=1e-6)

@@ -109,3 +109,16 @@ def test_ranges_validation() -> None:
         family_from_ranges([1.0], [1.0], [[2.0, 1.0]], [[1.0, 2.0]])
     with pytest.raises(InputError, match="sampling"):
         family_from_ranges([1.0], [1.0], [[1.0, 2.0]], [[1.0, 2.0]], sampling="sobol")
+
+
+def test_random_family_size_is_bounded() -> None:
+    # n = 1e8 random plants would exhaust memory and run for days: an InputError instead
+    from flexpkm.control import MAX_RANDOM_PLANTS
+
+    with pytest.raises(InputError, match=f"n must be <= {MAX_RANDOM_PLANTS}"):
+        load_plant_ranges(n=100_000_000, sampling="random")
+    with pytest.raises(InputError, match="n must be >= 1"):
+        load_plant_ranges(n=0, sampling="random")
+    with pytest.raises(InputError, match="sampling"):
+        load_plant_ranges(sampling="bogus")
+    assert load_plant_ranges(n=MAX_RANDOM_PLANTS, sampling="random").n_plants >= 2

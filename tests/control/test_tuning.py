@@ -126,3 +126,25 @@ def test_shift_gain_inside_range() -> None:
     assert c.scheme == "modified-irc"
     assert c.shift_gain > 0
     assert np.all(closed_loop_poles(c, fam).real < 0)
+
+
+@pytest.mark.parametrize(
+    ("targets", "match"),
+    [((1, 1), "distinct"), ((3, 1, 3), "distinct"), ((), "at least one"), ((0,), ">= 1"),
+     ((4,), "<= 3"), ((1.5,), "integer"), ("13", "sequence")],
+)  # fmt: skip
+def test_target_modes_checked_everywhere(targets: tuple[int, ...], match: str) -> None:
+    # --target-modes 1,1 used to weight mode 1 twice and report it twice (silently)
+    from flexpkm.control import check_target_modes, compare_schemes, evaluate_scheme
+
+    fam = table51_family()
+    with pytest.raises(InputError, match=match):
+        check_target_modes(targets, fam.n_modes)
+    with pytest.raises(InputError, match=match):
+        tune_irc(fam, targets)
+    with pytest.raises(InputError, match=match):
+        compare_schemes(fam, ["standard-irc"], target_modes=targets)
+    c = tune_irc(fam, (1, 3), options={"maxiter": 1}).controller
+    with pytest.raises(InputError, match=match):
+        evaluate_scheme(c, fam, target_modes=targets)
+    assert check_target_modes([3, 1], 3) == (3, 1)

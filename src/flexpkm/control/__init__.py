@@ -18,9 +18,11 @@ from flexpkm.control.closed_loop import (
     time_response,
 )
 from flexpkm.control.discrete import (
+    MAX_FS_HZ,
     DiscreteController,
     DiscreteLoop,
     bessel_filter,
+    check_fs_hz,
     check_sample_rate,
     discrete_loop,
     discretise,
@@ -36,6 +38,7 @@ from flexpkm.control.irc import (
     stable_gain_range,
 )
 from flexpkm.control.plants import (
+    MAX_RANDOM_PLANTS,
     PlantFamily,
     family_from_ranges,
     load_plant_ranges,
@@ -46,6 +49,7 @@ from flexpkm.control.study import ControlStudy, SchemeResult, compare_schemes, e
 from flexpkm.control.tuning import (
     SingleModeOptimum,
     TuningResult,
+    check_target_modes,
     choose_feedthrough,
     feedthrough_limit,
     irc_zero,
@@ -56,6 +60,8 @@ from flexpkm.control.tuning import (
 )
 
 __all__ = [
+    "MAX_FS_HZ",
+    "MAX_RANDOM_PLANTS",
     "SCHEMES",
     "ClosedLoopFRF",
     "ControlStudy",
@@ -71,7 +77,9 @@ __all__ = [
     "attenuation_db",
     "bessel_filter",
     "c_header",
+    "check_fs_hz",
     "check_sample_rate",
+    "check_target_modes",
     "chirp",
     "choose_feedthrough",
     "closed_loop_frf",

@@ -28,6 +28,7 @@ from flexpkm._validation import (
     check_choice,
     check_int,
     check_positive,
+    check_real,
     readonly,
 )
 from flexpkm.control.irc import IRCController
@@ -35,16 +36,37 @@ from flexpkm.control.plants import PlantFamily
 from flexpkm.errors import InputError
 
 __all__ = [
+    "MAX_FS_HZ",
     "METHODS",
     "DiscreteController",
     "DiscreteLoop",
     "bessel_filter",
+    "check_fs_hz",
     "check_sample_rate",
     "discrete_loop",
     "discretise",
 ]
 
 METHODS = ("zoh", "tustin", "prewarp")
+
+#: Highest controller sample rate accepted [Hz].  A lightly damped mode's sampled pole
+#: ``exp((-zeta omega + i omega_d) T)`` lies ``~ zeta omega T`` inside the unit circle (2e-7
+#: for 200 rad/s, zeta = 1 % at 10 MHz): far above this rate the stability margin of the
+#: sampled loop and the Tustin warping ``tan(omega T / 2)`` approach double-precision
+#: round-off, and (at 1e300 Hz) the discretisation overflows.  Real targets run at a few
+#: kHz (thesis: 4 kHz).
+MAX_FS_HZ = 1.0e7
+
+
+def check_fs_hz(fs_hz: Any, name: str = "fs_hz") -> float:
+    """Check a sample rate: a finite number in ``(0, MAX_FS_HZ]`` [Hz]; return it as float."""
+    fs = check_real(name, fs_hz, lo=0.0, lo_open=True)
+    if fs > MAX_FS_HZ:
+        raise InputError(
+            f"{name} must be <= {MAX_FS_HZ:g} Hz (above it the sampled loop's stability test "
+            f"approaches round-off; real targets run at a few kHz), got {fs:g}"
+        )
+    return fs
 
 
 def bessel_filter(order: int = 4, cutoff_hz: float = 2500.0) -> tuple[NDArray[Any], NDArray[Any]]:
@@ -74,7 +96,7 @@ def check_sample_rate(fs_hz: float, family: PlantFamily, target_modes: ArrayLike
     list of str
         A warning when ``fs < 10 f_max`` (phase loss of the delay and ZOH then matters).
     """
-    fs = check_positive("fs_hz", fs_hz)
+    fs = check_fs_hz(fs_hz)
     modes = [int(m) - 1 for m in np.atleast_1d(np.asarray(target_modes))]
     f_max = float(np.max(family.omega[:, modes])) / (2 * np.pi)
     if fs <= 2 * f_max:
@@ -178,7 +200,7 @@ def discretise(
     ----------
     Franklin, Powell, Workman (1998), sections 6.3.1-6.3.2.
     """
-    fs = check_positive("fs_hz", fs_hz)
+    fs = check_fs_hz(fs_hz)
     check_choice("method", method, METHODS)
     num, den = controller.feedback_tf()
     b_s, a_s = -np.asarray(num), np.asarray(den)
@@ -284,6 +306,7 @@ def zoh_plant(
 
     ``Cm`` gives the filtered (measured) output, ``Cy`` the plant output.
     """
+    fs_hz = check_fs_hz(fs_hz)
     A, B, C = family.state_space(i)
     ng = A.shape[0]
     if aa_cutoff_hz is not None:

@@ -31,6 +31,7 @@ from flexpkm.errors import InputError, ModelFileError
 from flexpkm.systems import modal_frf
 
 __all__ = [
+    "MAX_RANDOM_PLANTS",
     "PlantFamily",
     "family_from_ranges",
     "load_plant_ranges",
@@ -223,6 +224,12 @@ class PlantFamily:
         }
 
 
+#: Most plants ``--sampling random`` may draw: every design step (tuning, QFT bounds, the
+#: sampled-loop stability test) loops over the plants, so 1e8 would run for days; the
+#: thesis's template needs tens (Table 5.1 ranges).
+MAX_RANDOM_PLANTS = 10_000
+
+
 def family_from_ranges(
     nominal_omega: ArrayLike,
     nominal_residues: ArrayLike,
@@ -248,7 +255,8 @@ def family_from_ranges(
     n : int
         ``"grid"``: levels per parameter (``n ** (2 n_modes)`` plants before removing
         ones whose frequencies would not be ascending); ``"random"``: number of plants
-        drawn uniformly (seeded ``np.random.default_rng(seed)``).
+        drawn uniformly (seeded ``np.random.default_rng(seed)``), at most
+        :data:`MAX_RANDOM_PLANTS`.
     sampling : {"grid", "random"}
 
     References
@@ -269,7 +277,7 @@ def family_from_ranges(
         levels = [np.linspace(lo, hi, n) if n > 1 else np.array([lo]) for lo, hi in (*wr, *fr)]
         pts = np.array(list(itertools.product(*levels)))
     else:
-        n = check_int("n", n, lo=1)
+        n = check_int("n", n, lo=1, hi=MAX_RANDOM_PLANTS)
         rng = np.random.default_rng(seed)
         lo = np.concatenate([wr[:, 0], fr[:, 0]])
         hi = np.concatenate([wr[:, 1], fr[:, 1]])

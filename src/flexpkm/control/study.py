@@ -23,7 +23,6 @@ from numpy.typing import NDArray
 
 from flexpkm._validation import (
     check_choice,
-    check_int,
     check_options,
     check_positive,
     check_real,
@@ -32,6 +31,7 @@ from flexpkm._validation import (
 from flexpkm.control.closed_loop import ClosedLoopFRF, closed_loop_frf, default_omega
 from flexpkm.control.discrete import (
     DiscreteController,
+    check_fs_hz,
     check_sample_rate,
     discrete_loop,
     discretise,
@@ -51,7 +51,13 @@ from flexpkm.control.qft import (
     robust_stability_bounds,
     template,
 )
-from flexpkm.control.tuning import TuningResult, feedthrough_limit, tune_irc, tune_shift_gain
+from flexpkm.control.tuning import (
+    TuningResult,
+    check_target_modes,
+    feedthrough_limit,
+    tune_irc,
+    tune_shift_gain,
+)
 from flexpkm.errors import InputError, StabilityError
 
 __all__ = ["ControlStudy", "SchemeResult", "compare_schemes", "evaluate_scheme"]
@@ -232,7 +238,7 @@ def evaluate_scheme(
     """
     o = check_options("evaluate_scheme", dict(options) if options else None, _DEFAULTS)
     family.require_collocated(controller.scheme)
-    targets = tuple(check_int("target_modes[i]", t, lo=1, hi=family.n_modes) for t in target_modes)
+    targets = check_target_modes(target_modes, family.n_modes)
     warnings = list(check_sample_rate(fs_hz, family, targets))
     mu = check_real("mu", o["mu"], lo=0.5)
     limit = feedthrough_limit(family, controller.scheme, controller.shift_gain)
@@ -345,8 +351,9 @@ def compare_schemes(
         check_choice("scheme", s, SCHEMES)
     if not schemes:
         raise InputError("schemes must name at least one scheme")
-    check_positive("fs_hz", fs_hz)
+    check_fs_hz(fs_hz)
     family.require_collocated("compare_schemes")
+    target_modes = check_target_modes(target_modes, family.n_modes)
     if o["controller"] is not None:
         base = o["controller"]
         if not isinstance(base, IRCController):

@@ -38,6 +38,7 @@ from flexpkm.errors import InputError, StabilityError
 __all__ = [
     "SingleModeOptimum",
     "TuningResult",
+    "check_target_modes",
     "choose_feedthrough",
     "feedthrough_limit",
     "irc_zero",
@@ -46,6 +47,25 @@ __all__ = [
     "tune_irc",
     "tune_shift_gain",
 ]
+
+
+def check_target_modes(
+    target_modes: Sequence[int], n_modes: int, name: str = "target_modes"
+) -> tuple[int, ...]:
+    """Check the targeted modes: at least one, 1-based integers in ``1..n_modes``, distinct.
+
+    A repeated mode would be weighted twice in the worst-case attenuation of the tuning and
+    reported twice; it is a typo, not a design choice.
+    """
+    if isinstance(target_modes, (str, bytes)) or not isinstance(target_modes, Sequence):
+        raise InputError(f"{name} must be a sequence of mode numbers, got {target_modes!r}")
+    targets = tuple(check_int(f"{name}[i]", t, lo=1, hi=n_modes) for t in target_modes)
+    if not targets:
+        raise InputError(f"{name} must name at least one mode")
+    dup = sorted({t for t in targets if targets.count(t) > 1})
+    if dup:
+        raise InputError(f"{name} must be distinct modes, got {list(targets)} ({dup[0]} repeated)")
+    return targets
 
 
 def feedthrough_limit(
@@ -253,9 +273,9 @@ class _Sampled:
 
 
 def _sampled(fam: PlantFamily, o: Mapping[str, Any], targets: Sequence[int]) -> _Sampled:
-    from flexpkm.control.discrete import check_sample_rate, zoh_plant
+    from flexpkm.control.discrete import check_fs_hz, check_sample_rate, zoh_plant
 
-    fs = check_positive("fs_hz", o["fs_hz"])
+    fs = check_fs_hz(o["fs_hz"], "options['fs_hz']")
     check_sample_rate(fs, fam, targets)
     nd = check_int("delay_samples", o["delay_samples"], lo=0, hi=20)
     plants = tuple(
@@ -344,9 +364,7 @@ def tune_irc(
     """
     o = check_options("tune_irc", dict(options) if options else None, _TUNE_DEFAULTS)
     family.require_collocated("tune_irc")
-    targets = tuple(check_int("target_modes[i]", t, lo=1, hi=family.n_modes) for t in target_modes)
-    if not targets:
-        raise InputError("target_modes must name at least one mode")
+    targets = check_target_modes(target_modes, family.n_modes)
     mu_max = check_real("mu_max", o["mu_max"], lo=1.0, lo_open=True)
     min_damp = check_real("min_damping", o["min_damping"], lo=0.0, hi=1.0)
     fam = family
@@ -441,10 +459,10 @@ def sampled_gain_limit(
     filter, computation delay, prewarped-Tustin controller; thesis section 5.4.2), from
     ``0`` (assumed stable) up to ``g_hi``.  Returns ``g_hi`` if still stable there.
     """
-    from flexpkm.control.discrete import assemble_loop, discretise, zoh_plant
+    from flexpkm.control.discrete import assemble_loop, check_fs_hz, discretise, zoh_plant
 
     check_choice("gain", gain, ("k", "shift_gain"))
-    fs = check_positive("fs_hz", fs_hz)
+    fs = check_fs_hz(fs_hz)
     plants = [zoh_plant(family, i, fs, aa_cutoff_hz=aa_cutoff_hz) for i in range(family.n_plants)]
     f_hi = float(np.max(family.omega[family.nominal])) / (2 * np.pi)
 

@@ -105,13 +105,76 @@ def test_ranges_file(tmp_path: Path) -> None:
         ),
         (("--target-modes", "1.5"), "integers"),
         (("--set", "tip.mass=0.02"), "--plant smartlink"),
+        # fuzzing (defects 1, 2, 4, 5): each was a traceback or silently ignored
+        (("--plant", "smartlink", "--tip-mass-scale", "1e300"), "--tip-mass-scale values must"),
+        (("--plant", "smartlink", "--tip-mass-scale", "nan"), "--tip-mass-scale"),
+        (("--plant", "smartlink", "--set", "tip.mass=1e300"), "tip rotary inertia"),
+        (("--fs-hz", "1e300"), "--fs-hz must be <= 1e+07 Hz"),
+        (("--fs-hz", "nan"), "--fs-hz must be a finite number"),
+        (("--fs-hz", "inf"), "--fs-hz must be a finite number"),
+        (("--fs-hz", "-4000"), "--fs-hz must be > 0"),
+        (("--pair", "99"), "--pair applies to --plant smartlink only"),
+        (("--pair", "1"), "--pair applies to --plant smartlink only"),
+        (("--tip-mass-scale", "1,4"), "--tip-mass-scale applies to --plant smartlink only"),
+        (("--model", "smartlink"), "--model applies to --plant smartlink only"),
+        (("--plant", "smartlink", "--pair", "99"), "--pair must be <= 3"),
+        (("--plant", "smartlink", "--pair", "0"), "--pair must be >= 1"),
+        (("--plant", "smartlink", "--n-plants", "3"), "--n-plants applies to --plant ranges"),
+        (("--n-plants", "0"), "--n-plants applies to --plant ranges only"),
+        (("--sampling", "bogus"), "--sampling applies to --plant ranges only"),
+        (("--seed", "1"), "--seed applies to --plant ranges only"),
+        (("--plant", "ranges", "--n-plants", "0"), "--n-plants must be >= 1"),
+        (("--plant", "ranges", "--n-plants", "13"), "--n-plants must be <= 12"),
+        (
+            ("--plant", "ranges", "--sampling", "random", "--n-plants", "100000000"),
+            "--n-plants must be <= 10000",
+        ),
+        (("--plant", "ranges", "--sampling", "bogus"), "--sampling must be one of grid, random"),
+        (("--plant", "ranges", "--seed", "3"), "--seed applies to --sampling random only"),
+        (("--plant", "smartlink", "--plant-ranges", "x.toml"), "--plant-ranges"),
+        (("--target-modes", "1,1"), "--target-modes must be distinct"),
+        (("--target-modes", "1,9"), "--target-modes must be <= 3"),
+        (("--target-modes", "0"), "--target-modes must be >= 1"),
+        (("--target-modes", ""), "--target-modes"),
+        (("--target-modes", "a"), "--target-modes"),
+        (("--export", ""), "--export expects a directory"),
+        (("--export", "  "), "--export expects a directory"),
+        (("--fs-hz", "abc"), "--fs-hz"),
+        (("--pair", "x"), "--pair"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(args: tuple[str, ...], msg: str) -> None:
     res = run_cli("control", *args)
-    assert res.exit_code == 2
+    assert res.exit_code == 2, (res.stdout, res.stderr)
     assert msg in res.stderr
     assert "Traceback" not in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1, res.stderr
+
+
+def test_empty_export_writes_nothing_to_the_cwd(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # --export "" was Path("") == Path("."): the C headers landed in the working directory
+    monkeypatch.chdir(tmp_path)
+    res = run_cli("control", "--scheme", "standard-irc", "--export", "")
+    assert res.exit_code == 2
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_plant_options_are_used_by_the_plant_they_belong_to() -> None:
+    gains = ("--scheme", "standard-irc", "--k", "2000", "--p", "20", "--delta", "-0.1")
+    res = run_cli(
+        "control", "--plant", "ranges", "--sampling", "random", "--n-plants", "5", "--seed",
+        "2", *gains,
+    )  # fmt: skip
+    assert res.exit_code == 0, res.stderr
+    # 5 random draws plus the nominal plant (family_from_ranges keeps it as plant 0)
+    assert "Table 5.1 ranges (6 plants)" in res.stdout
+    res = run_cli(
+        "control", "--plant", "smartlink", "--pair", "2", "--tip-mass-scale", "1,2,3", *gains
+    )  # fmt: skip
+    assert res.exit_code == 0, res.stderr
+    assert "smart link pair 2 (3 plants)" in res.stdout
 
 
 @pytest.mark.slow

@@ -45,21 +45,34 @@ def register(app: typer.Typer) -> None:
             typer.Option("--plant-ranges", help="TOML/JSON file of ranges ([nominal], [heavy])."),
         ] = None,
         n_plants: Annotated[
-            int,
-            typer.Option("--n-plants", help="Ranges: grid levels per parameter (or samples)."),
-        ] = 2,
+            int | None,
+            typer.Option(
+                "--n-plants",
+                help="Ranges: grid levels per parameter, 1..12 (or random samples, "
+                "1..10000) [default: 2].",
+            ),
+        ] = None,
         sampling: Annotated[
-            str, typer.Option("--sampling", help="Ranges sampling: grid | random.")
-        ] = "grid",
-        seed: Annotated[int, typer.Option("--seed", help="Seed for --sampling random.")] = 0,
+            str | None,
+            typer.Option("--sampling", help="Ranges sampling: grid | random [default: grid]."),
+        ] = None,
+        seed: Annotated[
+            int | None, typer.Option("--seed", help="Seed for --sampling random [default: 0].")
+        ] = None,
         model: Annotated[
-            str, typer.Option("--model", help="Smart-link model name or TOML file.")
-        ] = "smartlink",
+            str | None,
+            typer.Option(
+                "--model", help="Smart-link model name or TOML file [default: smartlink]."
+            ),
+        ] = None,
         set_: SetOption = None,
         tip_mass_scale: Annotated[
-            str, typer.Option("--tip-mass-scale", help="Tip-mass scales, e.g. 1,4.")
-        ] = "1,4",
-        pair: Annotated[int, typer.Option("--pair", help="PZT pair (1-based).")] = 1,
+            str | None,
+            typer.Option("--tip-mass-scale", help="Tip-mass scales, e.g. 1,4 [default: 1,4]."),
+        ] = None,
+        pair: Annotated[
+            int | None, typer.Option("--pair", help="PZT pair (1-based) [default: 1].")
+        ] = None,
         target_modes: Annotated[
             str, typer.Option("--target-modes", help="Targeted modes (1-based), e.g. 1,3.")
         ] = "1,3",
@@ -77,7 +90,7 @@ def register(app: typer.Typer) -> None:
         p: Annotated[float | None, typer.Option("--p", help="IRC pole p [rad/s].")] = None,
         delta: Annotated[float | None, typer.Option("--delta", help="Feed-through.")] = None,
         export: Annotated[
-            Path | None,
+            str | None,
             typer.Option("--export", help="Write <scheme>.json (SOS) and <scheme>.h to DIR."),
         ] = None,
         require_stable: Annotated[
@@ -86,9 +99,15 @@ def register(app: typer.Typer) -> None:
         plot: PlotOption = None,
         json_out: JsonOption = False,
     ) -> None:
-        """Tune the IRC schemes and compare robustness (QFT) and attenuation (thesis ch. 5)."""
+        """Tune the IRC schemes and compare robustness (QFT) and attenuation (thesis ch. 5).
+
+        A plant's own options are an error with another --plant (never silently ignored):
+        --model, --set, --tip-mass-scale, --pair belong to smartlink; --n-plants,
+        --sampling, --seed to ranges (Table 5.1 is the fixed pair-1 plant).
+        """
         from rich.console import Console
 
+        from flexpkm._validation import check_choice, check_int
         from flexpkm.control import (
             IRCController,
             compare_schemes,
@@ -98,32 +117,68 @@ def register(app: typer.Typer) -> None:
             smartlink_family,
             table51_family,
         )
+        from flexpkm.control.discrete import check_fs_hz
+        from flexpkm.control.plants import MAX_RANDOM_PLANTS
 
         err = Console(stderr=True)
         schemes = list(_SCHEMES) if scheme == "all" else [scheme]
         for s in schemes:
             if s not in _SCHEMES:
                 raise InputError(f"--scheme must be one of {', '.join(_SCHEMES)} or all; got {s!r}")
-        targets = [int(v) for v in parse_float_list("--target-modes", target_modes)]
-        if any(
-            t != v
-            for t, v in zip(targets, parse_float_list("--target-modes", target_modes), strict=True)
-        ):
+        values = parse_float_list("--target-modes", target_modes)
+        if any(v != int(v) for v in values):
             raise InputError(f"--target-modes must be integers, got {target_modes!r}")
+        targets = [int(v) for v in values]
+        if len(set(targets)) != len(targets):
+            raise InputError(f"--target-modes must be distinct modes, got {target_modes!r}")
+        fs = check_fs_hz(fs_hz, "--fs-hz")
+        out_dir = None
+        if export is not None:
+            if not export.strip():
+                raise InputError("--export expects a directory, got an empty string")
+            out_dir = Path(export)
         if plant_ranges is not None:
+            if plant not in ("table51", "ranges"):
+                raise InputError(f"--plant-ranges is a --plant ranges option, got --plant {plant}")
             plant = "ranges"
-        if set_ and plant != "smartlink":
-            raise InputError("--set applies to the smart-link model; use it with --plant smartlink")
+        if plant not in ("table51", "ranges", "smartlink"):
+            raise InputError(f"--plant must be table51, ranges or smartlink; got {plant!r}")
+        _reject_unused(
+            plant,
+            {
+                "--set": ("smartlink", bool(set_)),
+                "--model": ("smartlink", model is not None),
+                "--tip-mass-scale": ("smartlink", tip_mass_scale is not None),
+                "--pair": ("smartlink", pair is not None),
+                "--n-plants": ("ranges", n_plants is not None),
+                "--sampling": ("ranges", sampling is not None),
+                "--seed": ("ranges", seed is not None),
+            },
+        )
         if plant == "table51":
             family = table51_family()
         elif plant == "ranges":
-            family = load_plant_ranges(plant_ranges, n=n_plants, sampling=sampling, seed=seed)
-        elif plant == "smartlink":
-            scales = parse_float_list("--tip-mass-scale", tip_mass_scale)
-            with err.status("computing the smart-link plants ..."):
-                family = smartlink_family(model, scales, pair=pair, overrides=set_ or ())
+            smp = check_choice("--sampling", "grid" if sampling is None else sampling, _SAMPLING)
+            n = check_int(
+                "--n-plants",
+                2 if n_plants is None else n_plants,
+                lo=1,
+                hi=12 if smp == "grid" else MAX_RANDOM_PLANTS,
+            )
+            if seed is not None and smp != "random":
+                raise InputError("--seed applies to --sampling random only (a grid is not random)")
+            family = load_plant_ranges(plant_ranges, n=n, sampling=smp, seed=seed or 0)
         else:
-            raise InputError(f"--plant must be table51, ranges or smartlink; got {plant!r}")
+            from flexpkm._cli.smartlink import check_tip_mass_scales
+            from flexpkm.models import load_model
+
+            mdl = load_model(model or "smartlink", set_ or (), kind="smartlink")
+            scales = check_tip_mass_scales("1,4" if tip_mass_scale is None else tip_mass_scale)
+            j = check_int("--pair", 1 if pair is None else pair, lo=1, hi=len(mdl.pzt))
+            with err.status("computing the smart-link plants ..."):
+                family = smartlink_family(mdl, scales, pair=j)
+        for t in targets:
+            check_int("--target-modes", t, lo=1, hi=family.n_modes)
         options: dict[str, object] = {"mu": mu, "method": method, "shift_gain": shift_gain}
         if k is not None or p is not None or delta is not None:
             if k is None or p is None or delta is None:
@@ -134,16 +189,16 @@ def register(app: typer.Typer) -> None:
                 family,
                 schemes,
                 target_modes=targets,
-                fs_hz=fs_hz,
+                fs_hz=fs,
                 options=options,
                 require_stable=require_stable,
             )
-        if export is not None:
+        if out_dir is not None:
             for r in study.schemes:
                 name = r.controller.scheme.replace("-", "_")
                 try:
-                    export_json(r.discrete, export / f"{name}.json")
-                    export_c_header(r.discrete, export / f"{name}.h", name=name)
+                    export_json(r.discrete, out_dir / f"{name}.json")
+                    export_c_header(r.discrete, out_dir / f"{name}.h", name=name)
                 except OSError as exc:
                     raise InputError(f"--export: cannot write to {str(export)!r}: {exc}") from None
         if plot is not None:
@@ -159,6 +214,23 @@ def register(app: typer.Typer) -> None:
             return
         _print_table(study)
         _print_warnings(study)
+
+
+_SAMPLING = ("grid", "random")
+
+
+def _reject_unused(plant: str, given: dict[str, tuple[str, bool]]) -> None:
+    """Raise for an option given with a ``--plant`` that does not use it (never ignore one)."""
+    for opt, (owner, is_given) in given.items():
+        if is_given and plant != owner:
+            what = (
+                "Table 5.1 is the fixed pair-1 plant of the thesis"
+                if plant == "table51"
+                else "the ranges file fixes the plants"
+                if plant == "ranges"
+                else "the smart-link model fixes the plants"
+            )
+            raise InputError(f"{opt} applies to --plant {owner} only ({what}), got --plant {plant}")
 
 
 def _print_table(study: object) -> None:

@@ -267,3 +267,37 @@ def test_pose_from_degrees() -> None:
     np.testing.assert_allclose(
         pose_from_degrees([1, 2, 3, 90, 0, -180])[3:], [math.pi / 2, 0, -math.pi]
     )
+
+
+@pytest.mark.parametrize(
+    "override",
+    ["link.length=1e300", "link.length=1e20", "geometry.tool_length=1e300",
+     "kinematics.revolute_height=-1e10", "geometry.platform_radius=1e200"],
+)  # fmt: skip
+def test_absurd_geometry_is_an_input_error_naming_the_key(override: str) -> None:
+    # link.length=1e300 made LAPACK's SVD fail (LinAlgError) inside the inverse kinematics
+    from flexpkm.kinematics.pprs import MAX_LENGTH
+
+    mdl = load_model("prototype3", [override])
+    with pytest.raises(InputError, match=f"{override.split('=')[0]} must be within"):
+        machine_from_model(mdl)
+    with pytest.raises(InputError, match=f"{MAX_LENGTH:g} m"):
+        resolve_configuration(mdl, "Home")
+
+
+def test_non_finite_chain_geometry_is_a_configuration_error() -> None:
+    # a chain built directly (bypassing machine_from_model's bound) with a link of 1e300 m:
+    # every entry point reports the degenerate geometry, none warns or raises LinAlgError
+    import dataclasses
+
+    m = machine_from_model(load_model("prototype3"))
+    bad = dataclasses.replace(m.chains[0], tip=np.array([-1e300, 0.0, 0.0]))
+    m2 = dataclasses.replace(m, chains=(bad, *m.chains[1:]))
+    qa = inverse_kinematics(m, m.home).actuated
+    for call in (
+        lambda: inverse_kinematics(m2, m2.home),
+        lambda: forward_kinematics(m2, qa),
+        lambda: jacobians(m2, m2.home),
+    ):
+        with pytest.raises(ConfigurationError, match="not finite"):
+            call()

@@ -306,6 +306,39 @@ def _ik_pprs(ch: Chain, target: Array, sigma: int) -> Array:
     return np.array([theta, q, phi])
 
 
+def _svals(M: Array, what: str) -> Array:
+    """Singular values of ``M``; a non-finite matrix is a degenerate geometry, not a crash.
+
+    Raises
+    ------
+    ConfigurationError
+        If ``M`` holds inf/NaN (e.g. a link of 1e300 m whose squared length overflows) or
+        LAPACK's SVD does not converge.
+    """
+    if not np.all(np.isfinite(M)):
+        raise ConfigurationError(
+            f"{what}: the Jacobian is not finite (degenerate or unreachable geometry: check "
+            "the model's lengths and positions)"
+        )
+    try:
+        return np.asarray(np.linalg.svd(M, compute_uv=False), dtype=float)
+    except np.linalg.LinAlgError:
+        raise ConfigurationError(f"{what}: the Jacobian's SVD did not converge") from None
+
+
+def _lstsq(J: Array, r: Array, what: str) -> Array:
+    """Least-squares step ``J dq = r``; non-finite data raise a ConfigurationError."""
+    if not (np.all(np.isfinite(J)) and np.all(np.isfinite(r))):
+        raise ConfigurationError(
+            f"{what}: the Jacobian or residual is not finite (degenerate or unreachable "
+            "geometry: check the model's lengths and positions)"
+        )
+    try:
+        return np.asarray(np.linalg.lstsq(J, r, rcond=None)[0], dtype=float)
+    except np.linalg.LinAlgError:
+        raise ConfigurationError(f"{what}: the least-squares step did not converge") from None
+
+
 def _ik_newton(ch: Chain, target: Array, q0: Array, tol: float, max_iter: int) -> Array:
     """Newton (least-squares steps, limited to 0.5 rad / 0.1 m) on one chain's closure."""
     q = np.array(q0, dtype=float)
@@ -317,7 +350,7 @@ def _ik_newton(ch: Chain, target: Array, q0: Array, tol: float, max_iter: int) -
                 if j.kind == "R" and (j.limits is None or not j.limits[0] <= q[k] <= j.limits[1]):
                     q[k] = _wrap(float(q[k]))
             return q
-        dq = np.linalg.lstsq(J, -r, rcond=None)[0]
+        dq = _lstsq(J, -r, f"{ch.name}: inverse kinematics")
         scale = max(1.0, float(np.max(np.abs(dq))) / 0.5)
         q = q + dq / scale
     raise ConvergenceError(f"{ch.name}: inverse kinematics did not converge in {max_iter} steps")
@@ -365,16 +398,20 @@ def inverse_kinematics(
     targets = machine.platform_joint_positions(x)
     joints = []
     for i, ch in enumerate(machine.chains):
-        if machine._pprs[i]:
-            q = _ik_pprs(ch, targets[:, i], machine.branch[i])
-        else:
-            q = _ik_newton(ch, targets[:, i], _seed(ch), opts["tol"], opts["max_iter"])
-        _, J = ch.tip_jacobian(q)
-        sv = np.linalg.svd(J, compute_uv=False)
+        # a degenerate geometry (e.g. a 1e300 m link) overflows here: no warnings, the
+        # non-finite Jacobian is then reported as a ConfigurationError by _svals
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            if machine._pprs[i]:
+                q = _ik_pprs(ch, targets[:, i], machine.branch[i])
+            else:
+                q = _ik_newton(ch, targets[:, i], _seed(ch), opts["tol"], opts["max_iter"])
+            _, J = ch.tip_jacobian(q)
+        sv = _svals(J, f"{ch.name}: inverse kinematics")
         if sv[-1] <= sv[0] / opts["singular_cond"]:
+            cond = sv[0] / sv[-1] if sv[-1] > sv[0] / 1e300 else math.inf
             raise ConfigurationError(
                 f"{ch.name}: serial singularity at this pose (chain Jacobian condition "
-                f"number {sv[0] / max(sv[-1], 1e-300):.3g})"
+                f"number {cond:.3g})"
             )
         if opts["check_limits"]:
             _check_limits(ch, q, "inverse kinematics")
@@ -464,19 +501,19 @@ def jacobians(
         _, Jc = ch.tip_jacobian(q)
         G = _platform_point_jacobian(x, machine.platform_points[:, i])
         if Jc.shape[0] != Jc.shape[1]:
-            dq = np.linalg.lstsq(Jc, G, rcond=None)[0]
+            dq = _lstsq(Jc, G, f"{ch.name}: jacobians")
         else:
-            sv = np.linalg.svd(Jc, compute_uv=False)
+            sv = _svals(Jc, f"{ch.name}: jacobians")
             if sv[-1] <= sv[0] / opts["singular_cond"]:
                 raise ConfigurationError(f"{ch.name}: serial singularity")
-            dq = np.linalg.solve(Jc, G)
+            dq = np.asarray(np.linalg.solve(Jc, G), dtype=float)
         ia = machine._actuated_index[i]
         for k in range(ch.n_joints):
             (act_rows if k in ia else pas_rows).append(dq[k])
     A = np.array(act_rows)
     P = np.array(pas_rows) if pas_rows else np.zeros((0, 6))
     if A.shape[0] == 6:
-        sv = np.linalg.svd(A, compute_uv=False)
+        sv = _svals(A, "jacobians (active Jacobian)")
         cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else math.inf
         if cond > opts["singular_cond"]:
             raise ConfigurationError(
@@ -629,6 +666,11 @@ def _fk_newton(
         if float(np.max(np.abs(res))) < opts["tol"]:
             converged = True
             break
+        if not (np.all(np.isfinite(Jm)) and np.all(np.isfinite(res))):
+            raise ConfigurationError(
+                "forward kinematics: the loop-closure equations are not finite (degenerate "
+                "or unreachable geometry: check the model's lengths and positions)"
+            )
         try:
             step = np.linalg.solve(Jm, -res)
         except np.linalg.LinAlgError:
@@ -649,7 +691,7 @@ def _fk_newton(
             "(no assembly near the start pose?)"
         )
     x[3:] = [_wrap(float(v)) for v in x[3:]]
-    sv = np.linalg.svd(Jm, compute_uv=False)
+    sv = _svals(Jm, "forward kinematics")
     if sv[-1] <= sv[0] / opts["singular_cond"]:
         raise ConfigurationError(
             f"forward kinematics: singular configuration (loop-closure condition number "

@@ -41,6 +41,13 @@ from flexpkm.models.pkm import PKMModel
 Array = NDArray[np.float64]
 
 
+#: Largest |length| [m] of a PPRS machine's geometry accepted by :func:`machine_from_model`.
+#: The loop-closure and inverse-kinematics Newton solves stop at an absolute residual of
+#: 1e-13 m, which double precision resolves only for lengths up to ~1e3 m; far beyond it the
+#: squared lengths overflow (a 1e300 m link made the SVD fail).  Machine tools are metres.
+MAX_LENGTH = 1.0e3
+
+
 def _kin(model: PKMModel) -> Any:
     if model.kinematics is None:
         raise ConfigurationError(
@@ -85,6 +92,19 @@ def machine_from_model(
     kin = _kin(model)
     rb = kin.revolute_radius if kin.revolute_radius is not None else model.geometry.base_radius
     L = model.link.length
+    for key, value in (
+        ("link.length", L),
+        ("kinematics.revolute_radius (or geometry.base_radius)", rb),
+        ("kinematics.revolute_height", kin.revolute_height),
+        ("geometry.platform_radius", model.geometry.platform_radius),
+        ("geometry.tool_length", model.geometry.tool_length),
+        ("kinematics.slide_range", max(abs(v) for v in kin.slide_range)),
+    ):
+        if not abs(value) <= MAX_LENGTH:
+            raise InputError(
+                f"{key} must be within +-{MAX_LENGTH:g} m for the kinematics (the Newton "
+                f"tolerances are absolute, 1e-13 m; a larger machine is a typo), got {value:g}"
+            )
     u = [0.0, 0.0, 1.0] if kin.slide == "vertical" else [1.0, 0.0, 0.0]
     th_lim = (math.radians(kin.theta_range_deg[0]), math.radians(kin.theta_range_deg[1]))
     radii = (

@@ -18,6 +18,14 @@ from flexpkm.models import load_model
         ('structure.columns.1.material="wood"', "material must name a table"),
         ('structure.columns.1.shape="tube"', "outer_diameter"),
         ("structure.rail_stiffness=-1.0", "structure.rail_stiffness"),
+        # inf is not 'rigid' here: the FE supports are springs (None already means rigid
+        # for the servo and the bearings); it was an FE error naming node F1, not the key
+        ("structure.rail_stiffness=inf", "structure.rail_stiffness: input should be a finite"),
+        ("structure.rail_rotational_stiffness=inf", "structure.rail_rotational_stiffness"),
+        ("structure.servo_stiffness=inf", "structure.servo_stiffness: input should be a finite"),
+        ("structure.revolute_stiffness=inf", "structure.revolute_stiffness"),
+        ("kinematics.chain_angles_deg=[inf, 120.0, 240.0]", "chain_angles_deg.1"),
+        ("kinematics.platform_angles_deg=[0.0, -inf, 240.0]", "platform_angles_deg.2"),
         ("configurations.1.slide=[0.3, 0.3]", "slide"),
     ],
 )

@@ -145,9 +145,9 @@ class Kinematics(ModelBase):
     column/post about its own vertical axis (turning the revolute axis by θ_i)."""
     link_elevation_range_deg: tuple[Real, Real] = (-89.0, 89.0)
     """Allowed link elevation φ_i above the inward horizontal [deg] (working-mode check)."""
-    chain_angles_deg: list[float]
+    chain_angles_deg: list[Real]
     """Nominal rail angle of each chain [deg]."""
-    platform_angles_deg: list[float]
+    platform_angles_deg: list[Real]
     """Angle γ_i of each spherical joint on the platform [deg]."""
     revolute_radius: Positive | None = None
     """Radial position of the revolute centre at q = 0 [m] (default base_radius)."""
@@ -218,14 +218,18 @@ class Structure(ModelBase):
     """Mass of each rail carriage (circular actuator) [kg] (default masses.circular_actuator)."""
     housing_mass: NonNegative | None = None
     """Mass of each slide carriage / revolute housing [kg] (default masses.vertical_actuator)."""
-    rail_stiffness: Annotated[float, Field(gt=0)] = 5.0e7
-    """Translational stiffness of each rail carriage to the base, every direction [N/m]."""
-    rail_rotational_stiffness: Annotated[float, Field(gt=0)] = 1.0e5
-    """Rotational stiffness of each rail carriage to the base [N m/rad]."""
-    servo_stiffness: Annotated[float, Field(gt=0)] | None = None
-    """Stiffness of the actuated linear slide along its axis [N/m]; None = locked."""
-    revolute_stiffness: Annotated[float, Field(gt=0)] | None = None
-    """Stiffness of the revolute and spherical bearings, translations [N/m]; None = rigid."""
+    rail_stiffness: Positive = 5.0e7
+    """Translational stiffness of each rail carriage to the base, every direction [N/m];
+    finite (``inf`` is rejected: the FE supports are springs, a rigid rail is not modelled;
+    use a large value)."""
+    rail_rotational_stiffness: Positive = 1.0e5
+    """Rotational stiffness of each rail carriage to the base [N m/rad]; finite."""
+    servo_stiffness: Positive | None = None
+    """Stiffness of the actuated linear slide along its axis [N/m], finite; None = locked
+    (``inf`` is rejected: None already means rigid)."""
+    revolute_stiffness: Positive | None = None
+    """Stiffness of the revolute and spherical bearings, translations [N/m], finite;
+    None = rigid (``inf`` is rejected: None already means rigid)."""
     platform_inertia: tuple[NonNegative, NonNegative, NonNegative] | None = None
     """Inertia of platform + spindle about its centre in the platform frame [kg m^2]
     (default: a disc of ``platform_radius`` and ``platform_thickness``)."""

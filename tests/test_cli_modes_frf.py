@@ -123,6 +123,16 @@ def test_frf_direct_and_frame() -> None:
         (("frf", "--model", "mmt", "--method", "fast"), "--method"),
         (("frf", "--model", "mmt", "--plot", "x.bmp"), "--plot"),
         (("modes", "--model", "smartlink"), "expected a 'pkm' model"),
+        # fuzzing: a LinAlgError traceback, overflow warnings with exit 0, an FE message
+        (("modes", "--set", "link.length=1e300"), "link.length must be within +-1000 m"),
+        (("frf", "--set", "link.length=1e300"), "link.length must be within +-1000 m"),
+        (("modes", "--set", "structure.rail_stiffness=inf"), "structure.rail_stiffness"),
+        (("frf", "--n-freq", "2", "--fmax-hz", "1e300"), "--fmax-hz must be <= 1e+06 Hz"),
+        (("frf", "--fmax-hz", "inf"), "--fmax-hz must be a finite number"),
+        (("frf", "--fmax-hz", "nan"), "--fmax-hz must be a finite number"),
+        (("frf", "--fmax-hz", "0"), "--fmax-hz must be > 0"),
+        (("frf", "--n-freq", "1"), "--n-freq must be >= 2"),
+        (("frf", "--n-freq", "200001"), "--n-freq must be <= 200000"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(args: tuple[str, ...], message: str) -> None:

@@ -11,6 +11,11 @@ from rich.table import Table
 from flexpkm._cli._common import JsonOption, PlotOption, SetOption, handle_errors, print_json
 from flexpkm._cli.modes import ConfigOption, FrameOption, JointsOption, ModelOption, PoseOption
 
+#: Highest ``--fmax-hz`` accepted [Hz].  The Euler-Bernoulli FE models of the prototypes
+#: are meaningful up to a few kHz (thesis Figs 3.8-3.14 stop at 1 kHz); at 1e300 Hz the
+#: receptance's omega**2 overflowed (warnings, inf stiffness, exit 0).
+MAX_FMAX_HZ = 1.0e6
+
 
 def register(app: typer.Typer) -> None:
     """Add the ``frf`` command to ``app``."""
@@ -57,6 +62,13 @@ def register(app: typer.Typer) -> None:
         from flexpkm.analysis.modal import modal_analysis
 
         fmax = check_positive("--fmax-hz", fmax_hz)
+        if fmax > MAX_FMAX_HZ:
+            from flexpkm.errors import InputError
+
+            raise InputError(
+                f"--fmax-hz must be <= {MAX_FMAX_HZ:g} Hz (the machines' FE models are "
+                f"meaningful up to a few kHz), got {fmax:g}"
+            )
         nf = check_int("--n-freq", n_freq, lo=2, hi=200000)
         nm = check_int("--modes", modes, lo=1, hi=2000)
         check_choice("--method", method, ("modal", "direct"))

@@ -133,6 +133,7 @@ def test_frf_direct_and_frame() -> None:
         (("frf", "--fmax-hz", "0"), "--fmax-hz must be > 0"),
         (("frf", "--n-freq", "1"), "--n-freq must be >= 2"),
         (("frf", "--n-freq", "200001"), "--n-freq must be <= 200000"),
+        (("frf", "--plot", ""), "--plot must end in"),  # was silently ignored (exit 0)
     ],
 )
 def test_bad_input_exits_2_with_one_line(args: tuple[str, ...], message: str) -> None:
@@ -148,3 +149,12 @@ def test_frf_rotations_gives_6x6() -> None:
     data = json.loads(r.stdout)
     assert len(data["H"]) == 36
     assert set(data["min_dynamic_stiffness_N_per_m"]) == {"x", "y", "z"}
+
+
+def test_frf_unwritable_plot_exits_2_naming_it(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    r = run_cli("frf", "--model", "mmt", "--n-freq", "5", "--plot", str(blocker / "f.png"))
+    assert r.exit_code == 2, (r.stdout, r.stderr)
+    assert "--plot: cannot write" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1

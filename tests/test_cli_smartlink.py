@@ -100,3 +100,11 @@ def test_unwritable_plot_exits_2(tmp_path: Path) -> None:
     assert res.exit_code == 2, (res.stdout, res.stderr)
     assert "--plot" in res.stderr and "Traceback" not in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_empty_plot_is_an_error() -> None:
+    # --plot "" was falsy and silently drew nothing (exit 0)
+    res = run_cli("smartlink", "--plot", "")
+    assert res.exit_code == 2, (res.stdout, res.stderr)
+    assert "--plot must end in" in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1

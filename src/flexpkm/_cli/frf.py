@@ -72,7 +72,7 @@ def register(app: typer.Typer) -> None:
         nf = check_int("--n-freq", n_freq, lo=2, hi=200000)
         nm = check_int("--modes", modes, lo=1, hi=2000)
         check_choice("--method", method, ("modal", "direct"))
-        if plot:
+        if plot is not None:
             from pathlib import Path
 
             from flexpkm.errors import InputError
@@ -109,7 +109,12 @@ def register(app: typer.Typer) -> None:
             axes[1].legend()
             title = head.get("frame") or f"{head['model']} {head['configuration']['name']}"
             fig.suptitle(f"{title}: tool-tip FRF")
-            save_figure(fig, plot)
+            try:
+                save_figure(fig, plot)
+            except OSError as exc:
+                from flexpkm.errors import InputError
+
+                raise InputError(f"--plot: cannot write {plot!r}: {exc}") from None
         if json_out:
             print_json({**head, **frf.to_dict()})
             return

@@ -72,7 +72,9 @@ def register(app: typer.Typer) -> None:
         from flexpkm.errors import InputError
         from flexpkm.models import load_model
 
-        if plot and not plot.lower().endswith((".png", ".pdf", ".svg", ".jpg", ".jpeg")):
+        if plot is not None and not plot.lower().endswith(
+            (".png", ".pdf", ".svg", ".jpg", ".jpeg")
+        ):
             raise InputError(f"--plot must end in .png, .pdf, .svg or .jpg, got {plot!r}")
         mdl = load_model(model, set_ or (), kind="smartlink")
         scales = check_tip_mass_scales(tip_mass_scale)

@@ -181,3 +181,12 @@ def test_sample_rate_at_the_bound_is_stable_and_close_to_continuous() -> None:
     d = discretise(CTRL[0], MAX_FS_HZ, "prewarp", prewarp_hz=300.0)
     w = 2 * np.pi * np.linspace(1.0, 1000.0, 50)
     np.testing.assert_allclose(d.frf(w), -CTRL[0].feedback_frf(w), rtol=1e-6)
+
+
+@pytest.mark.parametrize("method", ["zoh", "tustin", "prewarp"])
+def test_controller_off_discretises_to_zero(method: str) -> None:
+    # k = 0 (the loop opened) crashed scipy's bilinear on the all-zero numerator
+    d = discretise(CTRL[0].with_(k=0.0), 4000.0, method, prewarp_hz=300.0)
+    assert not np.any(d.b)
+    assert d.a[0] == 1.0
+    assert np.all(np.abs(np.roots(d.a)) < 1.0)

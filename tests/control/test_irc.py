@@ -161,3 +161,24 @@ def test_controller_validation() -> None:
         stable_gain_range(IRCController("standard-irc", 1.0, 1.0, -0.1), fam)
     with pytest.raises(InputError, match="collocated"):
         closed_loop_frf(IRCController("standard-irc", 1.0, 1.0, -0.1), fam)
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [((1e300, 20.0, -0.1, 0.0), "k must be within"), ((2000.0, 1e13, -0.1, 0.0), "p must be"),
+     ((2000.0, 20.0, 1e300, 0.0), "delta must be within"),
+     ((2000.0, 20.0, -1e11, 0.0), "coefficients exceed"),
+     ((2000.0, 20.0, -0.1, 1e300), "shift_gain must be within")],
+)  # fmt: skip
+def test_controller_parameters_that_overflow_the_loop_are_rejected(
+    args: tuple[float, float, float, float], match: str
+) -> None:
+    # delta = 1e300 with k = 2000 raised LinAlgError (infs) in the closed-loop matrices
+    from flexpkm.control.irc import MAX_PARAMETER
+
+    assert MAX_PARAMETER == 1e12
+    scheme = "standard-irc" if args[3] == 0.0 else "modified-irc"
+    with pytest.raises(InputError, match=match):
+        IRCController(scheme, *args)
+    # realistic gains (thesis Table 5.2 order) stay accepted
+    IRCController("modified-irc", 2000.0, 20.0, -0.1, 0.4)

@@ -122,3 +122,15 @@ def test_random_family_size_is_bounded() -> None:
     with pytest.raises(InputError, match="sampling"):
         load_plant_ranges(sampling="bogus")
     assert load_plant_ranges(n=MAX_RANDOM_PLANTS, sampling="random").n_plants >= 2
+
+
+def test_seed_and_residue_magnitude_are_checked() -> None:
+    # a negative seed was numpy's bare ValueError; residues of 1e305 (sensor.gain = 1e300)
+    # were a LinAlgError deep in the tuning
+    from flexpkm.control import MAX_RESIDUE
+
+    with pytest.raises(InputError, match="seed must be >= 0"):
+        load_plant_ranges(n=3, sampling="random", seed=-1)
+    with pytest.raises(InputError, match="residues must be within"):
+        PlantFamily([[100.0, 900.0]], [[1.0, 10 * MAX_RESIDUE]], 0.01)
+    assert PlantFamily([[100.0, 900.0]], [[1.0, MAX_RESIDUE]], 0.01).n_plants == 1

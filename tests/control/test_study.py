@@ -126,3 +126,19 @@ def test_thesis_premise_k_above_one_with_own_feedthrough(study) -> None:  # type
     # ... but the sampled 4 kHz loops of the shifted schemes are unstable (reported)
     assert not rs.discrete_stable.all()
     assert any("UNSTABLE" in w for w in rs.warnings)
+
+
+@pytest.mark.parametrize("mu", [1e300, 1001.0, float("nan"), 0.4])
+def test_mu_outside_its_meaningful_range_is_an_input_error(mu: float) -> None:
+    # mu = 1e300 printed overflow RuntimeWarnings from the QFT kernels and went on
+    from flexpkm.control.qft import robust_stability_bounds, template
+    from flexpkm.control.study import MAX_MU
+
+    assert MAX_MU == 1e3
+    fam = table51_family()
+    with pytest.raises(InputError, match="mu"):
+        compare_schemes(fam, ["standard-irc"], options={"mu": mu})
+    if mu > 1e6:
+        tpl = template(fam.frf(np.array([100.0, 200.0])), np.array([100.0, 200.0]))
+        with pytest.raises(InputError, match="mu must be <= 1e\\+06"):
+            robust_stability_bounds(tpl, mu)

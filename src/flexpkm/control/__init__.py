@@ -39,6 +39,7 @@ from flexpkm.control.irc import (
 )
 from flexpkm.control.plants import (
     MAX_RANDOM_PLANTS,
+    MAX_RESIDUE,
     PlantFamily,
     family_from_ranges,
     load_plant_ranges,
@@ -62,6 +63,7 @@ from flexpkm.control.tuning import (
 __all__ = [
     "MAX_FS_HZ",
     "MAX_RANDOM_PLANTS",
+    "MAX_RESIDUE",
     "SCHEMES",
     "ClosedLoopFRF",
     "ControlStudy",

@@ -224,7 +224,11 @@ def discretise(
                 raise InputError(f"prewarp_hz must be < fs_hz/2 = {fs / 2:g}, got {pw:g}")
             wp = 2 * np.pi * pw
             fs_eff = wp / (2 * np.tan(wp / (2 * fs)))
-        bz, az = sig.bilinear(b_s, a_s, fs=fs_eff)
+        if np.any(b_s):
+            bz, az = sig.bilinear(b_s, a_s, fs=fs_eff)
+        else:  # k = 0 (controller off): scipy's bilinear fails on a zero numerator
+            _, az = sig.bilinear(np.array([0.0, 1.0]), a_s, fs=fs_eff)
+            bz = np.zeros(len(az))
     bz, az = np.asarray(bz, float), np.asarray(az, float)
     return DiscreteController(
         b=readonly(bz / az[0]),

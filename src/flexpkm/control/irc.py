@@ -58,6 +58,7 @@ from flexpkm.control.plants import PlantFamily
 from flexpkm.errors import InputError
 
 __all__ = [
+    "MAX_PARAMETER",
     "SCHEMES",
     "GainRange",
     "IRCController",
@@ -68,6 +69,12 @@ __all__ = [
 ]
 
 SCHEMES = ("standard-irc", "resonance-shifted-irc", "modified-irc")
+
+#: Largest |k|, |p|, |delta|, |shift_gain| and |coefficient of K_fb(s)| accepted.  Real IRC
+#: gains are O(1e3) rad/s and O(0.1) V/V (thesis Table 5.2); at 1e300 the closed-loop
+#: matrices overflowed (LinAlgError) and the stable gain range came out NaN; 1e12 leaves
+#: nine orders of headroom and keeps K_fb(s) well conditioned for the discretisation.
+MAX_PARAMETER = 1.0e12
 
 
 @dataclass(frozen=True)
@@ -106,6 +113,19 @@ class IRCController:
         check_real("shift_gain", self.shift_gain, lo=0.0)
         if self.scheme == "standard-irc" and self.shift_gain != 0.0:
             raise InputError("shift_gain must be 0 for the standard-irc scheme")
+        for name in ("k", "p", "delta", "shift_gain"):
+            if abs(getattr(self, name)) > MAX_PARAMETER:
+                raise InputError(
+                    f"{name} must be within +-{MAX_PARAMETER:g} (no realisable controller is "
+                    f"near; the loop matrices would overflow), got {getattr(self, name):g}"
+                )
+        num, den = self.feedback_tf()
+        if not np.all(np.abs(np.concatenate([num, den])) <= MAX_PARAMETER):
+            raise InputError(
+                f"the controller's coefficients exceed +-{MAX_PARAMETER:g} (p - k delta = "
+                f"{self.p_eq:g} with k = {self.k:g}, p = {self.p:g}, delta = {self.delta:g}, "
+                f"shift_gain = {self.shift_gain:g}): use gains of a realisable controller"
+            )
 
     def with_(self, **changes: Any) -> IRCController:
         """Copy with some fields changed (``dataclasses.replace``)."""

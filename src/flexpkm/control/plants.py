@@ -32,12 +32,19 @@ from flexpkm.systems import modal_frf
 
 __all__ = [
     "MAX_RANDOM_PLANTS",
+    "MAX_RESIDUE",
     "PlantFamily",
     "family_from_ranges",
     "load_plant_ranges",
     "smartlink_family",
     "table51_family",
 ]
+
+
+#: Largest |modal residue| a plant family accepts.  Residues enter squared (H2 norms, QFT
+#: bounds, state-space balancing), so larger ones overflow: a smart-link model with
+#: ``sensor.gain = 1e300`` gave residues of 1e305 and a LinAlgError in the tuning.
+MAX_RESIDUE = 1.0e100
 
 
 @dataclass(frozen=True, init=False)
@@ -85,6 +92,11 @@ class PlantFamily:
         if n_plants < 1 or n_modes < 1:
             raise InputError(f"omega must have shape (n_plants >= 1, n_modes >= 1), got {w.shape}")
         f = check_array("residues", residues, shape=(n_plants, n_modes))
+        if np.any(np.abs(f) > MAX_RESIDUE):
+            raise InputError(
+                f"residues must be within +-{MAX_RESIDUE:g} (squared in the tuning and the QFT "
+                f"bounds; a realistic plant is many orders below), got {float(np.max(np.abs(f))):g}"
+            )
         z = np.broadcast_to(np.asarray(zeta, dtype=float), (n_modes,)).copy()
         z = check_array("zeta", z, ndim=1, lo=0.0)
         if np.any(np.diff(w, axis=1) <= 0):
@@ -278,7 +290,7 @@ def family_from_ranges(
         pts = np.array(list(itertools.product(*levels)))
     else:
         n = check_int("n", n, lo=1, hi=MAX_RANDOM_PLANTS)
-        rng = np.random.default_rng(seed)
+        rng = np.random.default_rng(check_int("seed", seed, lo=0))
         lo = np.concatenate([wr[:, 0], fr[:, 0]])
         hi = np.concatenate([wr[:, 1], fr[:, 1]])
         pts = lo + (hi - lo) * rng.random((n, 2 * m))

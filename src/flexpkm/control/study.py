@@ -199,6 +199,11 @@ class ControlStudy:
         return plot_study(self, fig)
 
 
+#: Largest robust-stability bound ``mu`` on |T| accepted: 1e3 (60 dB) is no constraint
+#: at all (the thesis uses 1.2, i.e. 1.6 dB); far above it ``mu**2`` in the QFT bounds
+#: overflows (``mu = 1e300`` printed RuntimeWarnings).
+MAX_MU = 1.0e3
+
 _DEFAULTS: dict[str, Any] = {
     "mu": 1.2,
     "delta_d_factor": 1.0,
@@ -240,7 +245,7 @@ def evaluate_scheme(
     family.require_collocated(controller.scheme)
     targets = check_target_modes(target_modes, family.n_modes)
     warnings = list(check_sample_rate(fs_hz, family, targets))
-    mu = check_real("mu", o["mu"], lo=0.5)
+    mu = check_real("mu", o["mu"], lo=0.5, hi=MAX_MU)
     limit = feedthrough_limit(family, controller.scheme, controller.shift_gain)
     if controller.delta >= limit:
         warnings.append(

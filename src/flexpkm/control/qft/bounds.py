@@ -180,7 +180,7 @@ def margins_from_mu(mu: float) -> tuple[float, float]:
     ----------
     Thesis eq. (5.9); Houpis et al. (2006), section 3.
     """
-    m = check_real("mu", mu, lo=0.5)
+    m = check_real("mu", mu, lo=0.5, hi=1.0e6)
     gm = 20 * np.log10(1 + 1 / m)
     pm = 180.0 - np.degrees(np.arccos(1 / (2 * m**2) - 1))
     return float(gm), float(pm)
@@ -245,6 +245,8 @@ def robust_stability_bounds(
     """
     ph = _phases(phase_deg)
     m = _spec("mu", mu, tpl.omega.shape[0])
+    if np.any(m > 1.0e6):  # no constraint at all, and mu**2 in the kernel would overflow
+        raise InputError(f"mu must be <= 1e+06 everywhere, got {float(np.max(m)):g}")
     r = tpl.P / tpl.P[tpl.nominal][None, :]
     a, th = np.abs(r), np.angle(r)
     cos_ph, sin_ph = np.cos(np.radians(ph)), np.sin(np.radians(ph))

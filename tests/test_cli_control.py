@@ -141,6 +141,21 @@ def test_ranges_file(tmp_path: Path) -> None:
         (("--export", "  "), "--export expects a directory"),
         (("--fs-hz", "abc"), "--fs-hz"),
         (("--pair", "x"), "--pair"),
+        # second fuzz round
+        (("--plant", "ranges", "--sampling", "random", "--seed", "-1"), "--seed must be >= 0"),
+        (("--plant", "smartlink", "--set", "sensor.gain=1e300"), "residues must be within"),
+        (("--plant", "smartlink", "--model", ""), "model ''"),
+        (("--mu", "1e300"), "--mu must be <= 1000"),
+        (("--mu", "nan"), "--mu must be a finite number"),
+        (("--method", "bogus"), "--method must be one of zoh, tustin, prewarp"),
+        (("--shift-gain", "nan"), "--shift-gain must be a finite number"),
+        (("--shift-gain", "0"), "--shift-gain must be > 0"),
+        (("--scheme", "standard-irc", "--shift-gain", "1"), "--shift-gain applies to the"),
+        (("--k", "-1", "--p", "20", "--delta", "-0.1"), "--k must be > 0"),
+        (("--k", "0", "--p", "20", "--delta", "-0.1"), "--k must be > 0"),  # was a traceback
+        (("--k", "2000", "--p", "nan", "--delta", "-0.1"), "--p must be a finite number"),
+        (("--k", "2000", "--p", "20", "--delta", "1e300"), "delta must be within +-1e+12"),
+        (("--k", "1e300", "--p", "20", "--delta", "-0.1"), "k must be within +-1e+12"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(args: tuple[str, ...], msg: str) -> None:

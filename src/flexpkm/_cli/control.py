@@ -107,7 +107,7 @@ def register(app: typer.Typer) -> None:
         """
         from rich.console import Console
 
-        from flexpkm._validation import check_choice, check_int
+        from flexpkm._validation import check_choice, check_int, check_real
         from flexpkm.control import (
             IRCController,
             compare_schemes,
@@ -117,8 +117,9 @@ def register(app: typer.Typer) -> None:
             smartlink_family,
             table51_family,
         )
-        from flexpkm.control.discrete import check_fs_hz
+        from flexpkm.control.discrete import METHODS, check_fs_hz
         from flexpkm.control.plants import MAX_RANDOM_PLANTS
+        from flexpkm.control.study import MAX_MU
 
         err = Console(stderr=True)
         schemes = list(_SCHEMES) if scheme == "all" else [scheme]
@@ -167,22 +168,35 @@ def register(app: typer.Typer) -> None:
             )
             if seed is not None and smp != "random":
                 raise InputError("--seed applies to --sampling random only (a grid is not random)")
-            family = load_plant_ranges(plant_ranges, n=n, sampling=smp, seed=seed or 0)
+            s0 = check_int("--seed", 0 if seed is None else seed, lo=0)
+            family = load_plant_ranges(plant_ranges, n=n, sampling=smp, seed=s0)
         else:
             from flexpkm._cli.smartlink import check_tip_mass_scales
             from flexpkm.models import load_model
 
-            mdl = load_model(model or "smartlink", set_ or (), kind="smartlink")
+            mdl = load_model("smartlink" if model is None else model, set_ or (), kind="smartlink")
             scales = check_tip_mass_scales("1,4" if tip_mass_scale is None else tip_mass_scale)
             j = check_int("--pair", 1 if pair is None else pair, lo=1, hi=len(mdl.pzt))
             with err.status("computing the smart-link plants ..."):
                 family = smartlink_family(mdl, scales, pair=j)
         for t in targets:
             check_int("--target-modes", t, lo=1, hi=family.n_modes)
+        check_real("--mu", mu, lo=0.5, hi=MAX_MU)
+        check_choice("--method", method, METHODS)
+        if shift_gain is not None:
+            check_real("--shift-gain", shift_gain, lo=0.0, lo_open=True)
+            if schemes == ["standard-irc"]:
+                raise InputError(
+                    "--shift-gain applies to the resonance-shifted and modified schemes, "
+                    "got --scheme standard-irc"
+                )
         options: dict[str, object] = {"mu": mu, "method": method, "shift_gain": shift_gain}
         if k is not None or p is not None or delta is not None:
             if k is None or p is None or delta is None:
                 raise InputError("--k, --p and --delta must be given together (or none)")
+            check_real("--k", k, lo=0.0, lo_open=True)  # k = 0 is the open loop
+            check_real("--p", p, lo=0.0)
+            check_real("--delta", delta)
             options["controller"] = IRCController("standard-irc", k, p, delta)
         with err.status(f"designing {len(schemes)} scheme(s) on {family.n_plants} plants ..."):
             study = compare_schemes(

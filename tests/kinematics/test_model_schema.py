@@ -26,6 +26,9 @@ from flexpkm.models import load_model
         ("structure.revolute_stiffness=inf", "structure.revolute_stiffness"),
         ("kinematics.chain_angles_deg=[inf, 120.0, 240.0]", "chain_angles_deg.1"),
         ("kinematics.platform_angles_deg=[0.0, -inf, 240.0]", "platform_angles_deg.2"),
+        # d**4 overflowed in the FE section (OverflowError traceback)
+        ("link.outer_diameter=1e300", "link.outer_diameter must be <= 1000 m"),
+        ("structure.columns.1.width=1e300", "width must be <= 1000 m"),
         ("configurations.1.slide=[0.3, 0.3]", "slide"),
     ],
 )

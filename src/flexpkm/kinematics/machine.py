@@ -75,7 +75,8 @@ def as_pose(name: str, pose: ArrayLike) -> Array:
             f"{name} must be 6 finite numbers (x, y, z [m], a, b, c [rad]), got {pose!r}"
         )
     if np.any(np.abs(x[:3]) > 1e3) or np.any(np.abs(x[3:]) > 1e3):
-        raise InputError(f"{name} must be within +-1000 m and +-1000 rad, got {pose!r}")
+        got = ", ".join(f"{v:.6g}" for v in x)
+        raise InputError(f"{name} must be within +-1000 m and +-1000 rad, got ({got})")
     return readonly(x)
 
 

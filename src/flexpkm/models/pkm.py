@@ -13,6 +13,19 @@ from pydantic import Field, model_validator
 
 from flexpkm.models.base import DampingRatio, Material, ModelBase, NonNegative, Positive, Real
 
+#: Largest cross-section dimension accepted [m]: a member section over 1 km is a typo, and
+#: the section properties (d**4, b h**3) overflow a float for sizes past ~1e77 m
+#: (link.outer_diameter = 1e300 was an OverflowError in the FE section).
+MAX_SECTION_SIZE = 1.0e3
+
+
+def _check_section_size(prefix: str, **sizes: float | None) -> None:
+    for key, value in sizes.items():
+        if value is not None and value > MAX_SECTION_SIZE:
+            raise ValueError(
+                f"{prefix}{key} must be <= {MAX_SECTION_SIZE:g} m (a cross-section), got {value!r}"
+            )
+
 
 class TubeSection(ModelBase):
     """A link: straight tube of one material."""
@@ -28,6 +41,9 @@ class TubeSection(ModelBase):
 
     @model_validator(mode="after")
     def _check_diameters(self) -> TubeSection:
+        _check_section_size(
+            "link.", outer_diameter=self.outer_diameter, inner_diameter=self.inner_diameter
+        )
         if self.inner_diameter >= self.outer_diameter:
             raise ValueError(
                 f"link.inner_diameter must be < link.outer_diameter ({self.outer_diameter!r}), "
@@ -99,6 +115,13 @@ class SectionSpec(ModelBase):
 
     @model_validator(mode="after")
     def _check(self) -> SectionSpec:
+        _check_section_size(
+            "",
+            width=self.width,
+            depth=self.depth,
+            outer_diameter=self.outer_diameter,
+            inner_diameter=self.inner_diameter,
+        )
         if self.shape == "rectangle" and (self.width is None or self.depth is None):
             raise ValueError("a rectangle section needs width and depth")
         if self.shape in ("tube", "solid") and self.outer_diameter is None:

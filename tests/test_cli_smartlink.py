@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flexpkm.analysis.controllability import smartlink_study
+from flexpkm.analysis.controllability import controllability_sweep, smartlink_study
+from flexpkm.models import load_model
 from tests.cli_helpers import run_cli
 
 KEYS = {
@@ -107,4 +108,36 @@ def test_empty_plot_is_an_error() -> None:
     res = run_cli("smartlink", "--plot", "")
     assert res.exit_code == 2, (res.stdout, res.stderr)
     assert "--plot must end in" in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_sweep_map_matches_library() -> None:
+    """``--sweep KEY=VALUES`` prints the library's controllability map (issue 4 item 5)."""
+    res = run_cli(
+        "smartlink", "--tip-mass-scale", "0,1", "--sweep", "beam.thickness=0.0018,0.002", "--json"
+    )
+    assert res.exit_code == 0, res.stderr
+    data = json.loads(res.stdout)
+    ref = controllability_sweep(
+        load_model("smartlink"),
+        np.array([0.0, 1.0]),
+        parameter="beam.thickness",
+        values=[0.0018, 0.002],
+    )
+    assert data["parameter"] == "beam.thickness"
+    np.testing.assert_allclose(data["state_controllability_index"], ref.state_index, rtol=1e-12)
+    assert np.asarray(data["output_controllability_index"]).shape == (2, 2, 3)
+    table = run_cli("smartlink", "--sweep", "beam.thickness=0.002", "--pair", "2")
+    assert table.exit_code == 0, table.stderr
+    assert "pair 2 state" in table.stdout
+
+
+@pytest.mark.parametrize(
+    ("spec", "fragment"),
+    [("nokey", "KEY=VALUES"), ("beam.nope=1,2", "unknown --set key"), ("beam.thickness=", "KEY")],
+)
+def test_sweep_bad_spec_exit_2(spec: str, fragment: str) -> None:
+    res = run_cli("smartlink", "--sweep", spec)
+    assert res.exit_code == 2
+    assert fragment in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
@@ -16,6 +16,9 @@ from flexpkm._cli._common import (
     parse_float_list,
     print_json,
 )
+
+if TYPE_CHECKING:  # pragma: no cover
+    from flexpkm.analysis.controllability import ControllabilitySweep
 
 
 def check_tip_mass_scales(text: str) -> list[float]:
@@ -58,6 +61,14 @@ def register(app: typer.Typer) -> None:
             bool, typer.Option("--uniform", help="Uniform-beam model (PZT mechanics neglected).")
         ] = False,
         modes: Annotated[int, typer.Option("--modes", help="Number of modes.")] = 3,
+        sweep_spec: Annotated[
+            str | None,
+            typer.Option(
+                "--sweep",
+                help="Controllability map over a model parameter: KEY=VALUES, e.g. "
+                "pzt.3.center=linspace:0.1:0.14:9 (VALUES as for --tip-mass-scale).",
+            ),
+        ] = None,
         plot: PlotOption = None,
         json_out: JsonOption = False,
     ) -> None:
@@ -84,6 +95,31 @@ def register(app: typer.Typer) -> None:
             if not 1 <= p <= len(mdl.pzt):
                 raise InputError(f"--pair must be in 1..{len(mdl.pzt)}, got {p}")
         console = Console(stderr=True)
+        if sweep_spec is not None:
+            key, sep, values_text = sweep_spec.partition("=")
+            if not sep or not key.strip() or not values_text.strip():
+                raise InputError(f"--sweep expects KEY=VALUES, got {sweep_spec!r}")
+            values = parse_float_list("--sweep", values_text)
+            with console.status(f"controllability map over {key.strip()}"):
+                result = controllability_sweep(
+                    mdl,
+                    np.asarray(scales),
+                    n_modes=n_modes,
+                    parameter=key.strip(),
+                    values=values,
+                    uniform=uniform,
+                )
+            if plot:
+                from flexpkm.plotting import new_figure, save_figure
+
+                fig, ax = new_figure()
+                result.plot(ax)
+                save_figure(fig, plot)
+            if json_out:
+                print_json(result.to_dict())
+                return
+            _print_sweep(result, pairs)
+            return
         with console.status("solving the smart link"):
             study = smartlink_study(mdl, scales, pairs=pairs, n_modes=n_modes, uniform=uniform)
         if plot:
@@ -128,3 +164,22 @@ def register(app: typer.Typer) -> None:
         Console().print(table)
         if plot:
             console.print(f"figure written to {plot}")
+
+
+def _print_sweep(result: ControllabilitySweep, pairs: list[int] | None) -> None:
+    """Rich table of a controllability map: one row per (parameter value, tip mass)."""
+    table = Table(title=f"state / output controllability index over {result.parameter}")
+    table.add_column(str(result.parameter))
+    table.add_column("tip mass x")
+    shown = pairs or list(range(1, result.state_index.shape[-1] + 1))
+    for p in shown:
+        table.add_column(f"pair {p} state")
+        table.add_column(f"pair {p} output")
+    for i, v in enumerate(result.values):
+        for k, s in enumerate(result.tip_mass_scale):
+            cells = []
+            for p in shown:
+                cells.append(f"{result.state_index[i, k, p - 1]:.4g}")
+                cells.append(f"{result.output_index[i, k, p - 1]:.4g}")
+            table.add_row(f"{v:g}", f"{s:g}", *cells)
+    Console().print(table)

@@ -7,6 +7,7 @@ import pytest
 import scipy.linalg as sla
 import scipy.sparse as sp
 
+import control
 from flexpkm.errors import InputError
 from flexpkm.systems import ModalSystem, SecondOrderSystem, StateSpace, modal_frf
 
@@ -58,7 +59,6 @@ def test_reciprocity_and_static_limit() -> None:
 
 
 def test_second_order_state_space_matches_python_control() -> None:
-    control = pytest.importorskip("control")
     m, k = _chain(4, seed=1)
     c = 1e-3 * k
     b = np.eye(4)[:, [1]]

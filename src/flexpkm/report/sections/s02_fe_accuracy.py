@@ -43,10 +43,30 @@ def _figure(res_whole, res_clamped, path):  # type: ignore[no-untyped-def]
 
 def build(ctx: ReportContext) -> Section:
     """Sweep r for the mMT (whole machine and clamped housings), Figs 2.7–2.10, Table 2.3."""
+    from flexpkm.analysis.modal import modal_analysis
     from flexpkm.analysis.shape_accuracy import shape_function_accuracy
+    from flexpkm.beams import LinkProperties, shape_modes
+    from flexpkm.fem import assemble
+    from flexpkm.fem.pkm import machine_frame
     from flexpkm.models import load_model
 
     model = load_model("mmt")
+    # Numbers quoted in the prose below, computed rather than typed in.
+    f_fixed_free = float(
+        shape_modes("fixed-free", LinkProperties.from_model(model), 0.0, 1).freq_hz[0]
+    )
+    machine_modes = modal_analysis(assemble(machine_frame(model).frame), 12)
+    column_hz = [
+        float(f)
+        for f, g in zip(machine_modes.freq_hz, machine_modes.dominant_group, strict=True)
+        if g.startswith("column")
+    ]
+    column_text = (
+        f"{min(column_hz):.0f}–{max(column_hz):.0f} Hz"
+        if column_hz
+        else "(none below the 12th mode)"
+    )
+    e_gpa = model.link_material.youngs_modulus / 1e9
     ratios = np.logspace(-3, 2, 3 if ctx.quick else 16)
     whole = shape_function_accuracy(model, ratios)
     clamped = shape_function_accuracy(model, ratios, options={"rigid_columns": True})
@@ -125,14 +145,16 @@ out-of-plane family is the platform's horizontal translation and yaw: a translat
 i out of plane only with the projection (a<sub>i</sub>·d)<sup>2</sup> (a<sub>i</sub> = revolute
 axis), which sums to 1.5 rather than 3 over the three links at Home, while the links loaded in
 their own planes pivot freely about their revolute joints and add their inertia to the
-platform. So the family stays well below the fixed-free frequency (270 Hz at 205 GPa) even as
-r → 0. The thesis's ANSYS model (CAD geometry, contact interfaces) and its FE frequencies are
-not available (only plotted), so we cannot tell how large this effect was there.
+platform. So the family stays well below the fixed-free frequency
+({f_fixed_free:.0f} Hz at {e_gpa:g} GPa) even as r → 0. The thesis's ANSYS model (CAD
+geometry, contact interfaces) and its FE frequencies are not available (only plotted), so we
+cannot tell how large this effect was there.
 (2) The mMT columns (0.40 m, 30 × 30 mm aluminium, an [E]
-estimate that reproduces Table 2.2's column mass) are compliant: column modes near 90 Hz couple
-with the platform modes and lower them further, and in the whole machine some in-plane modes
-mix with the columns (gaps in the black curves, pinned-mass winning where the spherical end is
-not held). (3) Our links are Timoshenko beams while the shape functions are Euler–Bernoulli:
+estimate that reproduces Table 2.2's column mass) are compliant: column-dominated modes at
+{column_text} (machine at its own r) couple with the platform modes and lower them further,
+and in the whole machine some in-plane modes mix with the columns (gaps in the black curves,
+pinned-mass winning where the spherical end is not held). (3) Our links are Timoshenko beams
+while the shape functions are Euler–Bernoulli:
 about −3 % on the first fixed-pinned and −5 % on the second pinned-pinned frequency of this
 16/12 mm × 230 mm tube. (4) At small r the thesis recommends the second fixed-mass function for
 the second out-of-plane mode; in our model the first fixed-pinned function is closer there too.

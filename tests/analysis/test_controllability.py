@@ -341,3 +341,17 @@ def test_index_accurate_for_graded_gramian() -> None:
     w = c * np.outer(d, d)
     expected = np.trace(w) * np.exp((np.linalg.slogdet(c)[1] + 2 * np.log(d).sum()) / n)
     assert float(controllability_index(w)) == pytest.approx(expected, rel=1e-12)
+
+
+def test_parameter_map_plot_draws_one_curve_per_pair_and_tip_mass() -> None:
+    from flexpkm.analysis.controllability import controllability_sweep
+
+    sweep = controllability_sweep(
+        "smartlink", [0.0, 1.0], parameter="beam.thickness", values=[0.0018, 0.002, 0.0022]
+    )
+    ax = sweep.plot()
+    lines = ax.get_lines()
+    assert len(lines) == 2 * 3  # 2 tip masses x 3 pairs
+    np.testing.assert_allclose(lines[0].get_xdata(), [0.0018, 0.002, 0.0022])
+    np.testing.assert_allclose(lines[0].get_ydata(), sweep.state_index[:, 0, 0])
+    assert "beam.thickness" in ax.get_xlabel()

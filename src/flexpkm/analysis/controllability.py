@@ -521,15 +521,34 @@ class ControllabilitySweep:
         }
 
     def plot(self, ax: Any = None, *, kind: str = "state") -> Any:
-        """Plot the indices of each pair versus tip mass (Fig. 4.8 style); returns the axes."""
+        """Plot the indices of each pair versus tip mass (Fig. 4.8 style); returns the axes.
+
+        For a parameter map (``parameter`` swept over several ``values``) the indices are
+        drawn versus the parameter instead, one curve per pair and tip mass.
+        """
         from flexpkm.plotting import new_figure
 
         if ax is None:
             _, ax = new_figure()
         idx = self.state_index if kind == "state" else self.output_index
-        for j in range(idx.shape[-1]):
-            ax.semilogy(self.tip_mass_scale, idx[0, :, j], marker="o", ms=3, label=f"pair {j + 1}")
-        ax.set_xlabel("tip mass / nominal [-]")
+        if self.parameter is not None and self.values.size > 1:
+            # A map: index versus the swept parameter, one curve per pair and tip mass.
+            for k, scale in enumerate(self.tip_mass_scale):
+                for j in range(idx.shape[-1]):
+                    ax.semilogy(
+                        self.values,
+                        idx[:, k, j],
+                        marker="o",
+                        ms=3,
+                        label=f"pair {j + 1}, tip x{scale:g}",
+                    )
+            ax.set_xlabel(f"{self.parameter} [SI]")
+        else:
+            for j in range(idx.shape[-1]):
+                ax.semilogy(
+                    self.tip_mass_scale, idx[0, :, j], marker="o", ms=3, label=f"pair {j + 1}"
+                )
+            ax.set_xlabel("tip mass / nominal [-]")
         ax.set_ylabel(f"{kind} controllability index")
         ax.legend()
         ax.grid(True, which="both", alpha=0.3)

@@ -35,8 +35,50 @@ def test_roots_identical_to_stored_reference(case: dict[str, Any]) -> None:
     assert modes.rigid_modes == case["rigid_modes"]
     np.testing.assert_allclose(modes.omega, case["omega"], rtol=1e-12, atol=0.0)
     # shapes at the segment boundaries (value and three derivatives), each relative to
-    # its largest magnitude along the beam
-    ref = np.array(case["shapes_at_nodes"])
-    got = modes.derivatives(beam.x_nodes)
+    # its largest magnitude along the beam.  Modes of a near-coincident pair (relative gap
+    # < 1e-6) are left out: their shapes are fixed only to ~ rounding / gap (a 1e-13 split
+    # mixes them at ~1e-3 under a 1e-16 change of the root); test_solver checks their
+    # orthonormality instead.
+    w = np.array(case["omega"])
+    gap = np.full(w.size, np.inf)
+    if w.size > 1:
+        rel = np.diff(w) / w[:-1]
+        gap[:-1] = rel
+        gap[1:] = np.minimum(gap[1:], rel)
+    keep = gap > 1e-6
+    ref = np.array(case["shapes_at_nodes"])[:, :, keep]
+    got = modes.derivatives(beam.x_nodes)[:, :, keep]
     scale = np.max(np.abs(ref), axis=1, keepdims=True)
     np.testing.assert_allclose(got / scale, ref / scale, rtol=0.0, atol=1e-6)
+
+
+def test_fast_coefficient_matrix_equals_reference_implementation() -> None:
+    # The precomputed-index evaluator used in root polishing builds the same matrix as the
+    # plain per-segment loop (to rounding), for random beams, ends and frequencies.
+    from flexpkm.beams.solver import (
+        _BeamData,
+        _coefficient_matrix,
+        _coefficient_matrix_fast,
+        _kinds_at,
+    )
+
+    rng = np.random.default_rng(11)
+    for _ in range(40):
+        ns = int(rng.integers(1, 9))
+        segs = tuple(
+            Segment(*rng.uniform(0.01, 1.0, 1), *rng.uniform(0.2, 5.0, 2)) for _ in range(ns)
+        )
+        ends = [
+            EndCondition(
+                *(float(rng.choice([0.0, math.inf, rng.uniform(0.1, 10.0)])) for _ in range(2)),
+                *rng.uniform(0.0, 1.0, 2),
+            )
+            for _ in range(2)
+        ]
+        beam = Beam(segs, *ends)
+        data = _BeamData(beam)
+        for w in rng.uniform(0.01, 5000.0, 10):
+            kinds = _kinds_at(beam, float(w))
+            ref = _coefficient_matrix(beam, float(w), kinds)
+            got = _coefficient_matrix_fast(data, float(w), kinds)
+            np.testing.assert_allclose(got, ref, rtol=1e-14, atol=1e-14 * np.max(np.abs(ref)))

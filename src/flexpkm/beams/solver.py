@@ -31,10 +31,13 @@ from scipy.optimize import brentq
 
 from flexpkm._validation import check_array, check_int, check_options, check_real, readonly
 from flexpkm.beams._special import (
+    _EXP_AT_ZERO,
+    _KRYLOV_AT_ZERO,
     basis,
     basis_kind,
     clamped_count,
     end_bases,
+    krylov,
     negative_count,
     segment_dsm_terms,
 )
@@ -401,6 +404,133 @@ def _kinds_at(beam: Beam, omega: float) -> tuple[str, ...]:
 
 
 # ---------------------------------------------------------------------------------------
+# Fast evaluation (precomputed per beam): the same matrices with less Python per call
+# ---------------------------------------------------------------------------------------
+
+#: ``_CYCLIC[d, j] = (j - d) mod 4``: the d-th derivative of Krylov function j is S_(j-d).
+_CYCLIC = np.array([[(j - d) % 4 for j in range(4)] for d in range(4)])
+
+
+class _BeamData:
+    """Per-beam constants and index arrays for :func:`_coefficient_matrix_fast`.
+
+    Entry for entry the same arithmetic as :func:`_coefficient_matrix` (which stays the
+    reference implementation, used for the null vectors), with the per-segment Python
+    loops replaced by precomputed numpy index arrays.
+    """
+
+    def __init__(self, beam: Beam) -> None:
+        segs = beam.segments
+        ns = len(segs)
+        self.beam = beam
+        self.ns = ns
+        self.q = np.array([(s.mass_per_length / s.EI) ** 0.25 for s in segs])
+        self.lengths = np.array([s.length for s in segs])
+        self.EI = np.array([s.EI for s in segs])
+        n = 4 * ns
+        self.n = n
+        # continuity rows 2 + 4 i + dd, columns 4 i + j (left) and 4 (i + 1) + j (right)
+        i, dd, j = np.meshgrid(np.arange(ns - 1), np.arange(4), np.arange(4), indexing="ij")
+        rows = 2 + 4 * i + dd
+        self.flat_left = (rows * n + 4 * i + j).ravel()
+        self.flat_right = (rows * n + 4 * (i + 1) + j).ravel()
+        # stiffness factor per derivative order: EI for dd >= 2, else 1
+        kf = np.ones((ns, 4))
+        kf[:, 2:] = self.EI[:, None]
+        self.kf = kf
+        self._masks: dict[tuple[str, ...], tuple[NDArray[np.intp], NDArray[np.intp]]] = {}
+
+    def masks(self, kinds: tuple[str, ...]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """Indices of the Krylov-basis and of the exponential-basis segments."""
+        m = self._masks.get(kinds)
+        if m is None:
+            kry = np.array([k == "krylov" for k in kinds])
+            m = (np.flatnonzero(kry), np.flatnonzero(~kry))
+            self._masks[kinds] = m
+        return m
+
+
+def _end_bases_fast(data: _BeamData, kinds: tuple[str, ...], lam: Array) -> tuple[Array, Array]:
+    """:func:`~flexpkm.beams._special.end_bases` with precomputed masks."""
+    ik, ie = data.masks(kinds)
+    ns = data.ns
+    B0 = np.empty((ns, 4, 4))
+    B1 = np.empty((ns, 4, 4))
+    if ik.size:
+        S = krylov(lam[ik])  # (4, n_k)
+        B1[ik] = np.moveaxis(S[_CYCLIC], -1, 0)
+        B0[ik] = _KRYLOV_AT_ZERO
+    if ie.size:
+        le = lam[ie]
+        c, s, e = np.cos(le), np.sin(le), np.exp(-le)
+        b0 = np.empty((le.size, 4, 4))
+        b0[:] = _EXP_AT_ZERO
+        b0[:, :, 3] = e[:, None]
+        B0[ie] = b0
+        one = np.ones_like(le)
+        B1[ie] = np.stack(
+            (
+                np.stack((c, s, e, one), axis=-1),
+                np.stack((-s, c, -e, one), axis=-1),
+                np.stack((-c, -s, e, one), axis=-1),
+                np.stack((s, -c, -e, one), axis=-1),
+            ),
+            axis=1,
+        )
+    return B0, B1
+
+
+def _coefficient_matrix_fast(data: _BeamData, omega: float, kinds: tuple[str, ...]) -> Array:
+    """:func:`_coefficient_matrix` from precomputed per-beam data (same entries)."""
+    beam = data.beam
+    ns, n = data.ns, data.n
+    betas = math.sqrt(omega) * data.q
+    B0, B1 = _end_bases_fast(data, kinds, betas * data.lengths)
+    A = np.zeros((n, n))
+    w2 = omega * omega
+    EI = data.EI
+    e = beam.left
+    b = float(betas[0])
+    if e.w_locked:
+        A[0, 0:4] = B0[0, 0]
+    else:
+        A[0, 0:4] = (
+            B0[0, 3] + (e.translational_stiffness - w2 * e.mass) / (float(EI[0]) * b**3) * B0[0, 0]
+        )
+    if e.theta_locked:
+        A[1, 0:4] = B0[0, 1]
+    else:
+        A[1, 0:4] = (
+            -B0[0, 2]
+            + (e.rotational_stiffness - w2 * e.rotary_inertia) / (float(EI[0]) * b) * B0[0, 1]
+        )
+    if ns > 1:
+        bp = betas[:, None] ** np.arange(4)  # (ns, 4)
+        kb = data.kf * bp
+        ratio = kb[1:] / kb[:-1]  # (ns - 1, 4)
+        flat = A.reshape(-1)
+        flat[data.flat_left] = B1[:-1].reshape(-1)
+        flat[data.flat_right] = (-ratio[:, :, None] * B0[1:]).reshape(-1)
+    e = beam.right
+    b = float(betas[-1])
+    c = 4 * (ns - 1)
+    EIn = float(EI[-1])
+    if e.w_locked:
+        A[n - 2, c : c + 4] = B1[-1, 0]
+    else:
+        A[n - 2, c : c + 4] = (
+            -B1[-1, 3] + (e.translational_stiffness - w2 * e.mass) / (EIn * b**3) * B1[-1, 0]
+        )
+    if e.theta_locked:
+        A[n - 1, c : c + 4] = B1[-1, 1]
+    else:
+        A[n - 1, c : c + 4] = (
+            B1[-1, 2] + (e.rotational_stiffness - w2 * e.rotary_inertia) / (EIn * b) * B1[-1, 1]
+        )
+    return A
+
+
+# ---------------------------------------------------------------------------------------
 # Result
 # ---------------------------------------------------------------------------------------
 
@@ -651,6 +781,7 @@ def solve_modes(
     _check_scales(beam)
     rigid = _rigid_basis(beam)
     n_rigid = rigid.shape[1]
+    data = _BeamData(beam)
     target = n_rigid + n_modes
 
     def J(w: float) -> int:
@@ -714,7 +845,7 @@ def solve_modes(
         kinds = _kinds_at(beam, hi)
 
         def f(w: float, kinds: tuple[str, ...] = kinds) -> float:
-            return float(np.linalg.det(_coefficient_matrix(beam, w, kinds)))
+            return float(np.linalg.det(_coefficient_matrix_fast(data, w, kinds)))
 
         flo, fhi = f(lo), f(hi)
         if flo * fhi > 0:

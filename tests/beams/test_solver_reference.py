@@ -82,3 +82,38 @@ def test_fast_coefficient_matrix_equals_reference_implementation() -> None:
             ref = _coefficient_matrix(beam, float(w), kinds)
             got = _coefficient_matrix_fast(data, float(w), kinds)
             np.testing.assert_allclose(got, ref, rtol=1e-14, atol=1e-14 * np.max(np.abs(ref)))
+
+
+def test_batched_count_equals_count_below() -> None:
+    # The batched Wittrick-Williams count used for bisection and for the root checks is
+    # count_below at every frequency: random beams and ends, frequencies from far below
+    # the first mode (extended-precision branch) to high modes (pole-subdivision branch),
+    # and a high-contrast beam (extended precision throughout).
+    from flexpkm.beams import count_below
+    from flexpkm.beams.solver import _BeamData, _count_many
+
+    rng = np.random.default_rng(5)
+    beams = [
+        Beam(
+            (Segment(0.5, 1.0, 1.0), Segment(1e-6, 1e12, 1.0), Segment(0.5, 1.0, 1.0)),
+            EndCondition.pinned(),
+            EndCondition.free(),
+        )
+    ]
+    for _ in range(25):
+        ns = int(rng.integers(1, 8))
+        segs = tuple(
+            Segment(*rng.uniform(0.05, 1.0, 1), *rng.uniform(0.2, 5.0, 2)) for _ in range(ns)
+        )
+        ends = [
+            EndCondition(
+                *(float(rng.choice([0.0, math.inf, rng.uniform(0.1, 10.0)])) for _ in range(2)),
+                *rng.uniform(0.0, 1.0, 2),
+            )
+            for _ in range(2)
+        ]
+        beams.append(Beam(segs, *ends))
+    for beam in beams:
+        w = np.concatenate((rng.uniform(1e-3, 5000.0, 20), np.geomspace(1e-7, 1e5, 20)))
+        ref = [count_below(beam, float(v)) for v in w]
+        assert _count_many(_BeamData(beam), w).tolist() == ref

@@ -36,6 +36,7 @@ KRYLOV_MAX = 4.0
 #: Number of series terms: ``4**(4*N)/(4N)!`` is below 1e-30 for N = 16.
 _N_TERMS = 16
 _INV_FACT = np.array([1.0 / math.factorial(k) for k in range(4 * _N_TERMS + 4)])
+_SCALAR_INV_FACT = [float(v) for v in _INV_FACT]
 
 
 def krylov(u: NDArray[Any]) -> Array:
@@ -49,25 +50,26 @@ def krylov(u: NDArray[Any]) -> Array:
     """
     u = np.asarray(u, dtype=float)
     u4 = u**4
-    out = np.empty((4, *u.shape))
     umax = float(np.max(u)) if u.size else 0.0
     # terms needed: u^(4N)/(4N)! < 1e-18 (all terms positive, so this bounds the error)
     n_terms = _N_TERMS
     for n in range(2, _N_TERMS):
-        if umax ** (4 * n) * _INV_FACT[4 * n] < 1e-18:
+        if umax ** (4 * n) * _SCALAR_INV_FACT[4 * n] < 1e-18:
             n_terms = n
             break
-    # Horner in u**4 from the highest term down, all four functions at once.
-    acc = np.zeros((4, *u.shape))
-    coef = _INV_FACT[: 4 * n_terms].reshape(n_terms, 4)
+    # Horner in u**4 from the highest term down, all four functions at once (in place:
+    # the same operations as acc = acc * u4 + c_k, without temporaries)
     shape = (4,) + (1,) * u.ndim
-    for k in range(n_terms - 1, -1, -1):
-        acc = acc * u4 + coef[k].reshape(shape)
-    out[0] = acc[0]
-    out[1] = acc[1] * u
-    out[2] = acc[2] * (u * u)
-    out[3] = acc[3] * (u * u * u)
-    return out
+    coef = _INV_FACT[: 4 * n_terms].reshape(n_terms, *shape)
+    acc = np.empty((4, *u.shape))
+    acc[...] = coef[n_terms - 1]
+    for k in range(n_terms - 2, -1, -1):
+        np.multiply(acc, u4, out=acc)
+        acc += coef[k]
+    acc[1] *= u
+    acc[2] *= u * u
+    acc[3] *= u * u * u
+    return acc
 
 
 def one_minus_cos_cosh(lam: NDArray[Any]) -> Array:
@@ -237,9 +239,6 @@ def _basis_scalar(kind: str, u: float, lam: float) -> Array:
         e1, e2 = math.exp(-u), math.exp(-(lam - u))
         rows = [[c, s, e1, e2], [-s, c, -e1, e2], [-c, -s, e1, e2], [s, -c, -e1, e2]]
     return np.array(rows, dtype=float)[:, :, None]
-
-
-_SCALAR_INV_FACT = [float(v) for v in _INV_FACT]
 
 
 def end_bases(kinds: tuple[str, ...], lam: NDArray[Any]) -> tuple[Array, Array]:

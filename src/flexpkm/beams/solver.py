@@ -438,6 +438,19 @@ class _BeamData:
         kf = np.ones((ns, 4))
         kf[:, 2:] = self.EI[:, None]
         self.kf = kf
+        self.length = beam.length
+        self.Lr, self.EIr = _scales(beam)
+        self.a = self.EI / self.EIr
+        self.rho = self.Lr / self.lengths
+        self.contrast = _contrast(beam)
+        nd = 2 * (ns + 1)
+        locked = set()
+        for node, end in ((0, beam.left), (nd - 2, beam.right)):
+            if end.w_locked:
+                locked.add(node)
+            if end.theta_locked:
+                locked.add(node + 1)
+        self.free_dofs = np.array([i for i in range(nd) if i not in locked], dtype=np.intp)
         self._masks: dict[tuple[str, ...], tuple[NDArray[np.intp], NDArray[np.intp]]] = {}
 
     def masks(self, kinds: tuple[str, ...]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
@@ -528,6 +541,61 @@ def _coefficient_matrix_fast(data: _BeamData, omega: float, kinds: tuple[str, ..
             B1[-1, 2] + (e.rotational_stiffness - w2 * e.rotary_inertia) / (EIn * b) * B1[-1, 1]
         )
     return A
+
+
+def _count_many(data: _BeamData, omegas: Array) -> NDArray[np.int64]:
+    """:func:`count_below` at many frequencies (> 0) at once.
+
+    The undivided DSMs of all frequencies are assembled and their inertia counted in one
+    batched call; every frequency for which :func:`count_below` would not use that
+    undivided double-precision DSM (a piece close to a clamped–clamped pole, a
+    high-contrast beam, whole-beam ``beta L < 1e-2``) is handed to :func:`count_below`
+    itself, so the result is the same count.
+    """
+    beam = data.beam
+    omegas = np.asarray(omegas, dtype=float)
+    out = np.zeros(omegas.size, dtype=np.int64)
+    if omegas.size == 0:
+        return out
+    if data.contrast > _MP_CONTRAST:
+        return np.array([count_below(beam, float(w)) for w in omegas], dtype=np.int64)
+    sq = np.sqrt(omegas)
+    lam = (sq[:, None] * data.q[None, :]) * data.lengths[None, :]  # (nw, ns)
+    low = np.max(sq[:, None] * data.q[None, :], axis=1) * data.length < _MP_LOW_LAMBDA
+    f1, f2, f3, f4, f5, f6, d = segment_dsm_terms(lam)
+    a, rho = data.a, data.rho
+    c3, c2, c1 = a * rho**3 / d, a * rho**2 / d, a * rho / d
+    ns = data.ns
+    nw = omegas.size
+    n = 2 * (ns + 1)
+    blocks = np.empty((nw, ns, 4, 4))
+    blocks[:, :, 0] = np.stack((c3 * f1, c2 * f2, c3 * f3, c2 * f4), axis=-1)
+    blocks[:, :, 1] = np.stack((c2 * f2, c1 * f5, -c2 * f4, c1 * f6), axis=-1)
+    blocks[:, :, 2] = np.stack((c3 * f3, -c2 * f4, c3 * f1, -c2 * f2), axis=-1)
+    blocks[:, :, 3] = np.stack((c2 * f4, c1 * f6, -c2 * f2, c1 * f5), axis=-1)
+    K = np.zeros((nw, n, n))
+    for i in range(ns):
+        K[:, 2 * i : 2 * i + 4, 2 * i : 2 * i + 4] += blocks[:, i]
+    w2 = omegas * omegas
+    Lr, EIr = data.Lr, data.EIr
+    for node, end in ((0, beam.left), (n - 2, beam.right)):
+        if not end.w_locked:
+            K[:, node, node] += (end.translational_stiffness - w2 * end.mass) * Lr**3 / EIr
+        if not end.theta_locked:
+            K[:, node + 1, node + 1] += (
+                (end.rotational_stiffness - w2 * end.rotary_inertia) * Lr / EIr
+            )
+    j0 = np.sum(clamped_count(lam, d), axis=1)
+    near = np.min(np.where(lam > 4.0, np.abs(d), math.inf), axis=1)
+    free = data.free_dofs
+    if free.size:
+        Kf = K[:, free[:, None], free[None, :]]
+        out[:] = j0 + negative_count(Kf)
+    else:
+        out[:] = j0
+    for i in (int(v) for v in np.flatnonzero(low | ~(near > 1e-4))):
+        out[i] = count_below(beam, float(omegas[i]))
+    return out
 
 
 # ---------------------------------------------------------------------------------------
@@ -800,42 +868,60 @@ def solve_modes(
         c_hi = J(w_hi)
     else:  # pragma: no cover - physically impossible for finite springs
         raise ConvergenceError(f"could not bracket {target} natural frequencies")
-    # isolate every root with index n_rigid+1 .. target
+    # isolate every root with index n_rigid+1 .. target: bisection of every unresolved
+    # interval, all midpoints of one level counted in one batched call (the intervals and
+    # midpoints are those of a depth-first bisection; only the order of the counts differs)
     brackets: list[tuple[float, float, int]] = []  # (lo, hi, index k) with J(lo)=k-1, J(hi)=k
-    stack: list[tuple[float, int, float, int, int]] = [(0.0, n_rigid, w_hi, c_hi, 0)]
+    level: list[tuple[float, int, float, int]] = [(0.0, n_rigid, w_hi, c_hi)]
     max_bis = int(opts["max_bisections"])
-    while stack:
-        lo, clo, hi, chi, depth = stack.pop()
-        if clo >= target or chi == clo:
-            continue
-        if chi - clo == 1:
-            brackets.append((lo, hi, chi))
-            continue
-        if depth > max_bis:
-            raise ConvergenceError(
-                f"natural frequencies {clo + 1}..{chi} could not be separated near "
-                f"{hi:.17g} rad/s (repeated or nearly repeated roots)"
-            )
-        mid = 0.5 * (lo + hi)
-        cmid = J(mid)
-        stack.append((mid, cmid, hi, chi, depth + 1))
-        stack.append((lo, clo, mid, cmid, depth + 1))
+    depth = 0
+    while level:
+        todo = []
+        for lo, clo, hi, chi in level:
+            if clo >= target or chi == clo:
+                continue
+            if chi - clo == 1:
+                brackets.append((lo, hi, chi))
+                continue
+            if depth > max_bis:
+                raise ConvergenceError(
+                    f"natural frequencies {clo + 1}..{chi} could not be separated near "
+                    f"{hi:.17g} rad/s (repeated or nearly repeated roots)"
+                )
+            todo.append((lo, clo, hi, chi))
+        if not todo:
+            break
+        mids = [0.5 * (lo + hi) for lo, _, hi, _ in todo]
+        cmids = _count_many(data, np.array(mids))
+        level = []
+        for (lo, clo, hi, chi), mid, cmid in zip(todo, mids, cmids, strict=True):
+            level.append((lo, clo, mid, int(cmid)))
+            level.append((mid, int(cmid), hi, chi))
+        depth += 1
     brackets.sort(key=lambda t: t[2])
+    # shrink every bracket so that hi/lo <= 1.5 (one basis per segment suits the whole
+    # bracket): the same bisection per bracket, all brackets counted in one batched call
+    # per step
+    shrunk = [[lo, hi, k] for lo, hi, k in brackets]
+    for _ in range(max_bis):
+        active = [b for b in shrunk if not (b[0] > 0 and b[1] <= 1.5 * b[0])]
+        if not active:
+            break
+        mids = [0.5 * (b[0] + b[1]) for b in active]
+        cmids = _count_many(data, np.array(mids))
+        for b, mid, cmid in zip(active, mids, cmids, strict=True):
+            if cmid >= b[2]:
+                b[1] = mid
+            else:
+                b[0] = mid
     omegas = np.zeros(n_modes)
     coefs = np.zeros((n_modes, beam.n_segments, 4))
     betas = np.zeros((n_modes, beam.n_segments))
     kinds_all: list[tuple[str, ...]] = []
     rtol = float(opts["rtol"])
-    for lo, hi, k in brackets:
-        # shrink so that hi/lo <= 1.5 (one basis per segment suits the whole bracket)
-        for _ in range(max_bis):
-            if lo > 0 and hi <= 1.5 * lo:
-                break
-            mid = 0.5 * (lo + hi)
-            if J(mid) >= k:
-                hi = mid
-            else:
-                lo = mid
+    polished: list[tuple[float, float, int, float, tuple[str, ...]]] = []
+    for lo_, hi_, k_ in shrunk:
+        lo, hi, k = float(lo_), float(hi_), int(k_)
         if lo <= 0.0:
             raise ConvergenceError(
                 f"natural frequency {k} lies below {hi:.3g} rad/s, too close to zero to "
@@ -871,12 +957,24 @@ def solve_modes(
             )
         else:
             root = float(brentq(f, lo, hi, xtol=1e-300, rtol=rtol, maxiter=500))
-        if opts["check_count"]:
-            # Count just below and above the root, inside the isolating bracket.  Close to
-            # a root the count is limited by rounding in the DSM (short, stiff segments give
-            # entries ~ EI / L_s^3 whose differences carry the small eigenvalue), so the
-            # offset grows from 1e-8 to 1e-4 until both counts are clear of that noise
-            # (or the count is redone in extended precision, which resolves it at 1e-8).
+        polished.append((lo, hi, k, root, kinds))
+    if opts["check_count"]:
+        # Count just below and above every root, inside its isolating bracket.  Close to a
+        # root the count is limited by rounding in the DSM (short, stiff segments give
+        # entries ~ EI / L_s^3 whose differences carry the small eigenvalue), so the offset
+        # grows from 1e-8 to 1e-4 until both counts are clear of that noise (or the count
+        # is redone in extended precision, which resolves it at 1e-8).  The first offset
+        # is counted for all roots in one batched call; a root that fails it goes through
+        # the whole ladder.
+        eps0 = 1e-8
+        pts = np.array([[r * (1 - eps0), r * (1 + eps0)] for _, _, _, r, _ in polished])
+        first = _count_many(data, pts.ravel()).reshape(-1, 2) if polished else pts
+        for (lo, hi, k, root, _), (c_lo, c_hi) in zip(polished, first, strict=True):
+            p_lo, p_hi = root * (1 - eps0), root * (1 + eps0)
+            below = int(c_lo) if p_lo > lo else k - 1
+            above = int(c_hi) if p_hi < hi else k
+            if below == k - 1 and above == k:
+                continue
             for eps in (1e-8, 1e-7, 1e-6, 1e-5, 1e-4):
                 p_lo, p_hi = root * (1 - eps), root * (1 + eps)
                 below = J(p_lo) if p_lo > lo else k - 1
@@ -894,6 +992,7 @@ def solve_modes(
                     f"the Wittrick–Williams count gives {below} below and {above} above it "
                     "(offsets 1e-8 ... 1e-4)"
                 )
+    for _, _, k, root, kinds in polished:
         i = k - n_rigid - 1
         omegas[i] = root
         c = _null_vector(_coefficient_matrix(beam, root, kinds)).reshape(beam.n_segments, 4)

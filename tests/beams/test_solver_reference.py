@@ -38,18 +38,32 @@ def test_roots_identical_to_stored_reference(case: dict[str, Any]) -> None:
     # its largest magnitude along the beam.  Modes of a near-coincident pair (relative gap
     # < 1e-6) are left out: their shapes are fixed only to ~ rounding / gap (a 1e-13 split
     # mixes them at ~1e-3 under a 1e-16 change of the root); test_solver checks their
-    # orthonormality instead.
+    # orthonormality instead.  Shapes near a very soft segment are fixed only to ~ rounding
+    # x stiffness contrast (a 1e-10 EI ratio moves w''' at its end by 1e-5 under a 1e-15
+    # change of the root), hence the tolerance max(1e-6, 1e-14 EI_max / EI_min).
     w = np.array(case["omega"])
     gap = np.full(w.size, np.inf)
     if w.size > 1:
         rel = np.diff(w) / w[:-1]
         gap[:-1] = rel
         gap[1:] = np.minimum(gap[1:], rel)
-    keep = gap > 1e-6
+    # Near-rigid modes (whole-beam beta L < 1e-2, tiny end springs) are left out too:
+    # there the coefficient matrix has two singular values ~ (beta L)^4, below rounding,
+    # so their shapes are a rounding-level mix of the two rigid motions (known gap: not
+    # orthonormal at k = 1e-40 either before or after the speed work).
+    seg = case["segments"]
+    q = max((s[2] / s[1]) ** 0.25 for s in seg)
+    keep = (gap > 1e-6) & (np.sqrt(w) * q * sum(s[0] for s in seg) > 1e-2)
     ref = np.array(case["shapes_at_nodes"])[:, :, keep]
     got = modes.derivatives(beam.x_nodes)[:, :, keep]
+    # (derivative d at least in units of max|phi| / L^d: the curvature and shear of a
+    # near-rigid mode on tiny springs are ~1e-20 of that, pure rounding)
     scale = np.max(np.abs(ref), axis=1, keepdims=True)
-    np.testing.assert_allclose(got / scale, ref / scale, rtol=0.0, atol=1e-6)
+    unit = np.max(scale[0:1], axis=0, keepdims=True) / beam.length ** np.arange(4)[:, None, None]
+    scale = np.maximum(scale, unit)
+    ei = [s[1] for s in seg]
+    tol = max(1e-6, 1e-14 * max(ei) / min(ei))
+    np.testing.assert_allclose(got / scale, ref / scale, rtol=0.0, atol=tol)
 
 
 def test_fast_coefficient_matrix_equals_reference_implementation() -> None:

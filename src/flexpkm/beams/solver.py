@@ -5,9 +5,10 @@ stiffness matrix (DSM) of the assembled beam: the number of natural frequencies 
 trial frequency is ``J(omega) = sum_s J0_s(omega) + s{K(omega)}`` (clamped–clamped
 frequencies of the segments below ``omega`` plus the number of negative eigenvalues of the
 assembled DSM).  Bisection on ``J`` isolates every root in its own bracket, which is then
-refined with Brent's method on the determinant of the (pole-free, overflow-free) boundary
-and continuity matrix of the per-segment solution coefficients; every root is checked
-against the count on both sides.  Mode shapes come from the null vector of that matrix.
+refined by a bracketed Illinois (modified regula falsi) iteration on the determinant of the
+(pole-free, overflow-free) boundary and continuity matrix of the per-segment solution
+coefficients, all brackets at once; every root is checked against the count on both
+sides.  Mode shapes come from the null vector of that matrix.
 
 References
 ----------
@@ -27,7 +28,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
 
 from flexpkm._validation import check_array, check_int, check_options, check_real, readonly
 from flexpkm.beams._special import (
@@ -493,54 +493,172 @@ def _end_bases_fast(data: _BeamData, kinds: tuple[str, ...], lam: Array) -> tupl
     return B0, B1
 
 
-def _coefficient_matrix_fast(data: _BeamData, omega: float, kinds: tuple[str, ...]) -> Array:
-    """:func:`_coefficient_matrix` from precomputed per-beam data (same entries)."""
+def _coefficient_matrices(data: _BeamData, omegas: Array, kry: NDArray[np.bool_]) -> Array:
+    """:func:`_coefficient_matrix` at many frequencies at once, shape ``(n_w, n, n)``.
+
+    ``kry[i, s]`` selects the Krylov basis for segment ``s`` at ``omegas[i]`` (else the
+    exponential one).  Same entries as the per-segment loop of :func:`_coefficient_matrix`
+    (to rounding), from precomputed index arrays.
+    """
     beam = data.beam
     ns, n = data.ns, data.n
-    betas = math.sqrt(omega) * data.q
-    B0, B1 = _end_bases_fast(data, kinds, betas * data.lengths)
-    A = np.zeros((n, n))
-    w2 = omega * omega
+    nw = omegas.size
+    betas = np.sqrt(omegas)[:, None] * data.q[None, :]  # (nw, ns)
+    lam = betas * data.lengths[None, :]
+    B0 = np.empty((nw, ns, 4, 4))
+    B1 = np.empty((nw, ns, 4, 4))
+    if kry.any():
+        S = krylov(lam[kry])  # (4, n_k)
+        B1[kry] = np.moveaxis(S[_CYCLIC], -1, 0)
+        B0[kry] = _KRYLOV_AT_ZERO
+    ex = ~kry
+    if ex.any():
+        le = lam[ex]
+        c, s, e = np.cos(le), np.sin(le), np.exp(-le)
+        b0 = np.empty((le.size, 4, 4))
+        b0[:] = _EXP_AT_ZERO
+        b0[:, :, 3] = e[:, None]
+        B0[ex] = b0
+        b1 = np.empty((le.size, 4, 4))
+        b1[:, :, 3] = 1.0
+        b1[:, 0, 0], b1[:, 0, 1], b1[:, 0, 2] = c, s, e
+        b1[:, 1, 0], b1[:, 1, 1], b1[:, 1, 2] = -s, c, -e
+        b1[:, 2, 0], b1[:, 2, 1], b1[:, 2, 2] = -c, -s, e
+        b1[:, 3, 0], b1[:, 3, 1], b1[:, 3, 2] = s, -c, -e
+        B1[ex] = b1
+    A = np.zeros((nw, n, n))
+    w2 = (omegas * omegas)[:, None]
     EI = data.EI
-    e = beam.left
-    b = float(betas[0])
-    if e.w_locked:
-        A[0, 0:4] = B0[0, 0]
+    e_ = beam.left
+    b = betas[:, :1]
+    if e_.w_locked:
+        A[:, 0, 0:4] = B0[:, 0, 0]
     else:
-        A[0, 0:4] = (
-            B0[0, 3] + (e.translational_stiffness - w2 * e.mass) / (float(EI[0]) * b**3) * B0[0, 0]
+        A[:, 0, 0:4] = (
+            B0[:, 0, 3]
+            + (e_.translational_stiffness - w2 * e_.mass) / (float(EI[0]) * b**3) * B0[:, 0, 0]
         )
-    if e.theta_locked:
-        A[1, 0:4] = B0[0, 1]
+    if e_.theta_locked:
+        A[:, 1, 0:4] = B0[:, 0, 1]
     else:
-        A[1, 0:4] = (
-            -B0[0, 2]
-            + (e.rotational_stiffness - w2 * e.rotary_inertia) / (float(EI[0]) * b) * B0[0, 1]
+        A[:, 1, 0:4] = (
+            -B0[:, 0, 2]
+            + (e_.rotational_stiffness - w2 * e_.rotary_inertia) / (float(EI[0]) * b) * B0[:, 0, 1]
         )
     if ns > 1:
-        bp = betas[:, None] ** np.arange(4)  # (ns, 4)
-        kb = data.kf * bp
-        ratio = kb[1:] / kb[:-1]  # (ns - 1, 4)
-        flat = A.reshape(-1)
-        flat[data.flat_left] = B1[:-1].reshape(-1)
-        flat[data.flat_right] = (-ratio[:, :, None] * B0[1:]).reshape(-1)
-    e = beam.right
-    b = float(betas[-1])
-    c = 4 * (ns - 1)
+        kb = data.kf[None, :, :] * betas[:, :, None] ** np.arange(4)  # (nw, ns, 4)
+        ratio = kb[:, 1:] / kb[:, :-1]  # (nw, ns - 1, 4)
+        flat = A.reshape(nw, -1)
+        flat[:, data.flat_left] = B1[:, :-1].reshape(nw, -1)
+        flat[:, data.flat_right] = (-ratio[:, :, :, None] * B0[:, 1:]).reshape(nw, -1)
+    e_ = beam.right
+    b = betas[:, -1:]
+    c0 = 4 * (ns - 1)
     EIn = float(EI[-1])
-    if e.w_locked:
-        A[n - 2, c : c + 4] = B1[-1, 0]
+    if e_.w_locked:
+        A[:, n - 2, c0 : c0 + 4] = B1[:, -1, 0]
     else:
-        A[n - 2, c : c + 4] = (
-            -B1[-1, 3] + (e.translational_stiffness - w2 * e.mass) / (EIn * b**3) * B1[-1, 0]
+        A[:, n - 2, c0 : c0 + 4] = (
+            -B1[:, -1, 3]
+            + (e_.translational_stiffness - w2 * e_.mass) / (EIn * b**3) * B1[:, -1, 0]
         )
-    if e.theta_locked:
-        A[n - 1, c : c + 4] = B1[-1, 1]
+    if e_.theta_locked:
+        A[:, n - 1, c0 : c0 + 4] = B1[:, -1, 1]
     else:
-        A[n - 1, c : c + 4] = (
-            B1[-1, 2] + (e.rotational_stiffness - w2 * e.rotary_inertia) / (EIn * b) * B1[-1, 1]
+        A[:, n - 1, c0 : c0 + 4] = (
+            B1[:, -1, 2]
+            + (e_.rotational_stiffness - w2 * e_.rotary_inertia) / (EIn * b) * B1[:, -1, 1]
         )
     return A
+
+
+def _coefficient_matrix_fast(data: _BeamData, omega: float, kinds: tuple[str, ...]) -> Array:
+    """:func:`_coefficient_matrix` from precomputed per-beam data (same entries)."""
+    kry = np.array([[k == "krylov" for k in kinds]])
+    return np.asarray(_coefficient_matrices(data, np.array([float(omega)]), kry)[0], dtype=float)
+
+
+def _polish(
+    data: _BeamData,
+    lo: Array,
+    hi: Array,
+    flo: Array,
+    fhi: Array,
+    kry: NDArray[np.bool_],
+    rtol: float,
+    max_iter: int = 500,
+) -> Array:
+    """Roots of the determinants in the brackets ``[lo, hi]`` (sign change), all at once.
+
+    Illinois (modified regula falsi) on ``det A(omega)``, every bracket refined in one
+    batched evaluation per step, with a bisection step whenever four steps did not halve
+    the bracket.  Stops when the bracket is narrower than ``rtol |omega|`` (the
+    tolerance of ``scipy.optimize.brentq`` with ``xtol = 0``) or ``det`` is exactly zero;
+    returns the end with the smaller ``|det|``.
+
+    References
+    ----------
+    M. Dowell and P. Jarratt, "A modified regula falsi method for computing the root of
+    an equation", BIT 11 (1971) 168–174.
+    """
+    lo, hi = lo.astype(float), hi.astype(float)
+    flo, fhi = flo.astype(float), fhi.astype(float)
+    glo, ghi = flo.copy(), fhi.copy()  # Illinois weights (halved values)
+    side = np.zeros(lo.size, dtype=np.int8)  # +1: lo moved last, -1: hi moved last
+    bisect = np.zeros(lo.size, dtype=bool)
+    w_ref = hi - lo  # width at the last checkpoint (every 4 steps)
+    root = np.where(np.abs(flo) <= np.abs(fhi), lo, hi)
+    active = (flo != 0.0) & (fhi != 0.0)
+    root[flo == 0.0] = lo[flo == 0.0]
+    root[(fhi == 0.0) & (flo != 0.0)] = hi[(fhi == 0.0) & (flo != 0.0)]
+    for it in range(max_iter):
+        width = hi - lo
+        bisect[:] = False
+        if it % 4 == 3:
+            # safeguard: a bracket that did not halve in four steps is bisected once
+            bisect = width > 0.5 * w_ref
+            w_ref = width.copy()
+        done = width <= rtol * np.maximum(np.abs(lo), np.abs(hi))
+        finish = active & done
+        root[finish] = np.where(np.abs(flo) <= np.abs(fhi), lo, hi)[finish]
+        active &= ~done
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            return root
+        a, b = lo[idx], hi[idx]
+        ga, gb = glo[idx], ghi[idx]
+        with np.errstate(all="ignore"):
+            x = b - gb * (b - a) / (gb - ga)
+        mid = 0.5 * (a + b)
+        bad = ~((x > a) & (x < b)) | bisect[idx]
+        x = np.where(bad, mid, x)
+        stuck = ~((x > a) & (x < b))  # adjacent floats: the bracket cannot shrink
+        if stuck.any():
+            s_idx = idx[stuck]
+            root[s_idx] = np.where(np.abs(flo) <= np.abs(fhi), lo, hi)[s_idx]
+            active[s_idx] = False
+            keep = ~stuck
+            idx, x, a, b = idx[keep], x[keep], a[keep], b[keep]
+            if idx.size == 0:
+                continue
+        fx = np.linalg.det(_coefficient_matrices(data, x, kry[idx]))
+        zero = fx == 0.0
+        if zero.any():
+            root[idx[zero]] = x[zero]
+            active[idx[zero]] = False
+        same_lo = (np.sign(fx) == np.sign(flo[idx])) & ~zero
+        same_hi = ~same_lo & ~zero
+        i_lo, i_hi = idx[same_lo], idx[same_hi]
+        # x replaces lo: if lo also moved last time, halve the weight kept at hi
+        halve_hi = i_lo[side[i_lo] == 1]
+        ghi[halve_hi] *= 0.5
+        lo[i_lo], flo[i_lo], glo[i_lo], side[i_lo] = x[same_lo], fx[same_lo], fx[same_lo], 1
+        halve_lo = i_hi[side[i_hi] == -1]
+        glo[halve_lo] *= 0.5
+        hi[i_hi], fhi[i_hi], ghi[i_hi], side[i_hi] = x[same_hi], fx[same_hi], fx[same_hi], -1
+    raise ConvergenceError(  # pragma: no cover - bisection steps bound the iterations
+        f"root polishing did not converge in {max_iter} steps"
+    )
 
 
 def _count_many(data: _BeamData, omegas: Array) -> NDArray[np.int64]:
@@ -819,7 +937,7 @@ def solve_modes(
     n_modes : int
         Number of flexible modes wanted (>= 1); rigid-body modes are reported separately.
     options : mapping, optional
-        ``rtol`` (Brent relative tolerance, default 1e-15), ``max_bisections``
+        ``rtol`` (relative width of the final root bracket, default 1e-15), ``max_bisections``
         (default 200), ``check_count`` (verify every root with the WW count just below
         and above it: at relative offsets of 1e-8, re-counted in extended precision if the
         double-precision count is noisy there, then up to 1e-4 inside its bracket;
@@ -920,6 +1038,7 @@ def solve_modes(
     kinds_all: list[tuple[str, ...]] = []
     rtol = float(opts["rtol"])
     polished: list[tuple[float, float, int, float, tuple[str, ...]]] = []
+    pre: list[tuple[float, float, int, float, float, tuple[str, ...]]] = []
     for lo_, hi_, k_ in shrunk:
         lo, hi, k = float(lo_), float(hi_), int(k_)
         if lo <= 0.0:
@@ -929,11 +1048,22 @@ def solve_modes(
                 "or an end mass this heavy, is best modelled as absent / as a locked end)"
             )
         kinds = _kinds_at(beam, hi)
+        pre.append((lo, hi, k, math.nan, math.nan, kinds))
+    # determinants at every bracket end in one batched evaluation
+    if pre:
+        kry = np.array([[kd == "krylov" for kd in p[5]] for p in pre])
+        ends = np.array([[p[0], p[1]] for p in pre]).ravel()
+        fends = np.linalg.det(_coefficient_matrices(data, ends, np.repeat(kry, 2, axis=0)))
+        pre = [
+            (lo, hi, k, float(fends[2 * i]), float(fends[2 * i + 1]), kinds)
+            for i, (lo, hi, k, _, _, kinds) in enumerate(pre)
+        ]
+    ready: list[tuple[float, float, int, float, float, tuple[str, ...]]] = []
+    for lo, hi, k, flo, fhi, kinds in pre:
 
         def f(w: float, kinds: tuple[str, ...] = kinds) -> float:
             return float(np.linalg.det(_coefficient_matrix_fast(data, w, kinds)))
 
-        flo, fhi = f(lo), f(hi)
         if flo * fhi > 0:
             # the root may sit on a bracket end to rounding: widen by a hair if the count
             # allows it
@@ -945,19 +1075,28 @@ def solve_modes(
                     lo, flo = lo2, f(lo2)
                 if flo * fhi <= 0:
                     break
-        if flo == 0.0:
-            root = lo
-        elif fhi == 0.0:
-            root = hi
-        elif flo * fhi > 0:
+        if flo * fhi > 0:
             raise RootCountError(
                 f"mode {k}: the characteristic determinant does not change sign in "
                 f"[{lo:.17g}, {hi:.17g}] rad/s although the Wittrick–Williams count says "
                 "one root lies there"
             )
-        else:
-            root = float(brentq(f, lo, hi, xtol=1e-300, rtol=rtol, maxiter=500))
-        polished.append((lo, hi, k, root, kinds))
+        ready.append((lo, hi, k, flo, fhi, kinds))
+    if ready:
+        kry = np.array([[kd == "krylov" for kd in p[5]] for p in ready])
+        roots = _polish(
+            data,
+            np.array([p[0] for p in ready]),
+            np.array([p[1] for p in ready]),
+            np.array([p[3] for p in ready]),
+            np.array([p[4] for p in ready]),
+            kry,
+            rtol,
+        )
+        polished = [
+            (lo, hi, k, float(r), kinds)
+            for (lo, hi, k, _, _, kinds), r in zip(ready, roots, strict=True)
+        ]
     if opts["check_count"]:
         # Count just below and above every root, inside its isolating bracket.  Close to a
         # root the count is limited by rounding in the DSM (short, stiff segments give

@@ -7,6 +7,14 @@ calls ``scipy.optimize.brentq`` once per (family, mass ratio, mode) on the plain
 r -> 0 / r -> inf limits for the -mass families, +-2 % around the root for the classical
 ones), so the comparison is of the root finding alone.  Goal (issue 2): < 0.5 s and at
 least 20x faster, with identical roots.
+
+Second part: one multi-segment solve, the smart link's 7-segment clamped beam with tip mass
+and inertia, 10 modes (``solve_modes``, best of 5, absolute ms).  Baseline, same run: a
+naive per-root loop that calls ``scipy.optimize.brentq`` on the determinant of the plain
+per-segment coefficient matrix inside the same isolating Wittrick-Williams brackets and
+checks each root with two scalar ``count_below`` calls (no bracket isolation, no mode
+shapes: it does less work than ``solve_modes``, so the ratio understates the gain).
+Before the speed work (commit b922edd) one such solve took ~40-70 ms on this machine.
 """
 
 from __future__ import annotations
@@ -65,7 +73,61 @@ def naive_sweep(r: np.ndarray) -> dict[str, np.ndarray]:
     return out
 
 
+def smartlink_solve() -> tuple[float, float, float]:
+    """(solve_modes time, naive time, max relative root difference) for the smart link."""
+    from scipy.optimize import brentq
+
+    from flexpkm.beams import count_below
+    from flexpkm.beams.solver import _coefficient_matrix, _kinds_at
+    from flexpkm.models import load_model
+    from flexpkm.piezo.smartlink import smartlink_beam
+
+    beam = smartlink_beam(load_model("smartlink"))
+    n = 10
+    t_fast = best_time(lambda: solve_modes(beam, n), repeat=5)
+    roots = solve_modes(beam, n).omega
+    # the isolating brackets (untimed): bisection on the count, hi/lo <= 1.5 as in the solver
+    brackets = []
+    for k, w in enumerate(roots, start=1):
+        lo, hi = w / 1.2, w * 1.2
+        while count_below(beam, lo) != k - 1 or count_below(beam, hi) != k:
+            lo, hi = 0.5 * (lo + w), 0.5 * (hi + w)
+        brackets.append((lo, hi, k))
+
+    def naive() -> np.ndarray:
+        out = np.empty(n)
+        for i, (lo, hi, k) in enumerate(brackets):
+            kinds = _kinds_at(beam, hi)
+
+            def f(x: float, kinds: tuple[str, ...] = kinds) -> float:
+                return float(np.linalg.det(_coefficient_matrix(beam, x, kinds)))
+
+            r = float(brentq(f, lo, hi, xtol=1e-300, rtol=1e-15, maxiter=500))
+            if count_below(beam, r * (1 - 1e-8)) != k - 1 or count_below(beam, r * (1 + 1e-8)) != k:
+                raise RuntimeError("naive root failed the count")
+            out[i] = r
+        return out
+
+    t_naive = best_time(naive, repeat=5)
+    diff = float(np.max(np.abs(naive() / roots - 1.0)))
+    return t_fast, t_naive, diff
+
+
 def main() -> bool:
+    t_one, t_one_naive, d_one = smartlink_solve()
+    print(
+        f"   smart-link beam (7 segments, tip mass + inertia), 10 modes: "
+        f"{t_one * 1e3:.1f} ms per solve_modes (best of 5); max relative root difference to "
+        f"the naive brentq loop {d_one:.1e}",
+        flush=True,
+    )
+    ok_one = report(
+        "solve_modes (smart link, 10 modes)",
+        t_one,
+        t_one_naive,
+        "per-root brentq + 2 counts",
+        goal_ratio=1.0,
+    )
     r = np.logspace(-3, 2, N_R)
     t_fast = best_time(lambda: flexpkm_sweep(r), repeat=5)
     t0 = time.perf_counter()
@@ -80,7 +142,7 @@ def main() -> bool:
         flush=True,
     )
     ok = report("shape_sweep", t_fast, t_naive, "naive brentq loop", goal_s=0.5, goal_ratio=20.0)
-    return ok and diff < 1e-10 and math.isfinite(diff)
+    return ok and ok_one and diff < 1e-10 and d_one < 1e-12 and math.isfinite(diff)
 
 
 if __name__ == "__main__":

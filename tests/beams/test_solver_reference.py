@@ -131,3 +131,29 @@ def test_batched_count_equals_count_below() -> None:
         w = np.concatenate((rng.uniform(1e-3, 5000.0, 20), np.geomspace(1e-7, 1e5, 20)))
         ref = [count_below(beam, float(v)) for v in w]
         assert _count_many(_BeamData(beam), w).tolist() == ref
+
+
+def test_vectorised_shapes_equal_per_mode_basis_evaluation() -> None:
+    # BeamModes.derivatives (vectorised over modes) equals the per-segment, per-mode sum
+    # of the basis functions of _special.basis (to rounding), at random points, on the
+    # smart link (Krylov and exponential bases both in use at 10 modes).
+    from flexpkm.beams._special import basis
+    from flexpkm.models import load_model
+    from flexpkm.piezo.smartlink import smartlink_beam
+
+    beam = smartlink_beam(load_model("smartlink"))
+    modes = solve_modes(beam, 10)
+    kinds = {kd for row in modes._kinds for kd in row}
+    assert kinds == {"krylov", "exp"}
+    x = np.concatenate((np.random.default_rng(3).uniform(0.0, beam.length, 50), beam.x_nodes))
+    got = modes.derivatives(x)
+    xn = beam.x_nodes
+    idx = np.clip(np.searchsorted(xn, x, side="right") - 1, 0, beam.n_segments - 1)
+    ref = np.zeros_like(got)
+    for p, (xp, s) in enumerate(zip(x, idx, strict=True)):
+        for k in range(modes.n_modes):
+            b = modes._beta[k, s]
+            B = basis(modes._kinds[k][s], np.array([b * (xp - xn[s])]), b * beam.segments[s].length)
+            ref[:, p, k] = np.einsum("j,djn->dn", modes._coef[k, s], B)[:, 0] * b ** np.arange(4)
+    scale = np.max(np.abs(ref), axis=1, keepdims=True)
+    np.testing.assert_allclose(got / scale, ref / scale, rtol=0.0, atol=1e-13)

@@ -33,7 +33,6 @@ from flexpkm._validation import check_array, check_int, check_options, check_rea
 from flexpkm.beams._special import (
     _EXP_AT_ZERO,
     _KRYLOV_AT_ZERO,
-    basis,
     basis_kind,
     clamped_count,
     end_bases,
@@ -787,18 +786,35 @@ class BeamModes:
         xn = self.beam.x_nodes
         ns = self.beam.n_segments
         idx = np.clip(np.searchsorted(xn, xa, side="right") - 1, 0, ns - 1)
-        out = np.zeros((4, xa.size, self.n_modes))
+        nm = self.n_modes
+        out = np.zeros((4, xa.size, nm))
         for s in range(ns):
             mask = idx == s
             if not np.any(mask):
                 continue
             xi = xa[mask] - xn[s]
             L_s = self.beam.segments[s].length
-            for k in range(self.n_modes):
-                b = self._beta[k, s]
-                B = basis(self._kinds[k][s], b * xi, b * L_s)  # (4, 4, n)
-                vals = np.einsum("j,djn->dn", self._coef[k, s], B)
-                out[:, mask, k] = vals * (b ** np.arange(4))[:, None]
+            b = self._beta[:, s]  # (n_modes,)
+            u = b[:, None] * xi[None, :]  # (n_modes, n)
+            coef = self._coef[:, s]  # (n_modes, 4)
+            kry = np.array([self._kinds[k][s] == "krylov" for k in range(nm)], dtype=bool)
+            vals = np.empty((4, nm, xi.size))
+            if kry.any():
+                # basis derivative d of Krylov function j is S_(j - d) (cyclic)
+                S = krylov(u[kry])  # (4, n_k, n)
+                vals[:, kry] = np.einsum("kj,djkn->dkn", coef[kry], S[_CYCLIC])
+            ex = ~kry
+            if ex.any():
+                ue = u[ex]
+                lam = (b * L_s)[ex][:, None]
+                c, sn, e1, e2 = np.cos(ue), np.sin(ue), np.exp(-ue), np.exp(-(lam - ue))
+                c0, c1, c2, c3 = (coef[ex, j][:, None] for j in range(4))
+                vals[0, ex] = c0 * c + c1 * sn + c2 * e1 + c3 * e2
+                vals[1, ex] = -c0 * sn + c1 * c - c2 * e1 + c3 * e2
+                vals[2, ex] = -c0 * c - c1 * sn + c2 * e1 + c3 * e2
+                vals[3, ex] = c0 * sn - c1 * c - c2 * e1 + c3 * e2
+            vals *= (b[None, :] ** np.arange(4)[:, None])[:, :, None]
+            out[:, mask, :] = np.swapaxes(vals, 1, 2)
         return readonly(out)
 
     def evaluate(self, x: ArrayLike, derivative: int = 0) -> NDArray[np.float64]:

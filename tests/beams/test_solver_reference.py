@@ -157,3 +157,25 @@ def test_vectorised_shapes_equal_per_mode_basis_evaluation() -> None:
             ref[:, p, k] = np.einsum("j,djn->dn", modes._coef[k, s], B)[:, 0] * b ** np.arange(4)
     scale = np.max(np.abs(ref), axis=1, keepdims=True)
     np.testing.assert_allclose(got / scale, ref / scale, rtol=0.0, atol=1e-13)
+
+
+def test_batched_null_vectors_equal_single() -> None:
+    # the stacked equilibrated-SVD null vectors equal the one-matrix version (up to sign)
+    from flexpkm.beams.solver import (
+        _BeamData,
+        _coefficient_matrices,
+        _kinds_at,
+        _null_vector,
+        _null_vectors,
+    )
+    from flexpkm.models import load_model
+    from flexpkm.piezo.smartlink import smartlink_beam
+
+    beam = smartlink_beam(load_model("smartlink"))
+    w = solve_modes(beam, 10).omega
+    kry = np.array([[kd == "krylov" for kd in _kinds_at(beam, float(v))] for v in w])
+    A = _coefficient_matrices(_BeamData(beam), w, kry)
+    got = _null_vectors(A)
+    for i in range(w.size):
+        ref = _null_vector(A[i])
+        np.testing.assert_allclose(got[i] * np.sign(got[i] @ ref), ref, atol=1e-12)

@@ -924,6 +924,25 @@ def _null_vector(A: Array) -> Array:
     return np.asarray(v / np.linalg.norm(v), dtype=float)
 
 
+def _null_vectors(A: Array) -> Array:
+    """:func:`_null_vector` of stacked matrices ``A[i]`` (same equilibration), ``(n, n_cols)``."""
+    n_mat = A.shape[0]
+    dr = np.ones((n_mat, A.shape[1]))
+    dc = np.ones((n_mat, A.shape[2]))
+    B = A.copy()
+    for _ in range(8):
+        r = np.sqrt(np.max(np.abs(B), axis=2))
+        c = np.sqrt(np.max(np.abs(B), axis=1))
+        r[r == 0] = 1.0
+        c[c == 0] = 1.0
+        B = B / r[:, :, None] / c[:, None, :]
+        dr /= r
+        dc /= c
+    _, _, vt = np.linalg.svd(B)
+    v = dc * vt[:, -1, :]
+    return np.asarray(v / np.linalg.norm(v, axis=1, keepdims=True), dtype=float)
+
+
 def _check_solver_options(options: Mapping[str, Any] | None) -> dict[str, Any]:
     if options is not None and not isinstance(options, Mapping):
         raise InputError(f"options must be a mapping, got {type(options).__name__}")
@@ -1147,11 +1166,14 @@ def solve_modes(
                     f"the Wittrick–Williams count gives {below} below and {above} above it "
                     "(offsets 1e-8 ... 1e-4)"
                 )
-    for _, _, k, root, kinds in polished:
+    if polished:
+        w_roots = np.array([p[3] for p in polished])
+        kry = np.array([[kd == "krylov" for kd in p[4]] for p in polished])
+        nulls = _null_vectors(_coefficient_matrices(data, w_roots, kry))
+    for j, (_, _, k, root, kinds) in enumerate(polished):
         i = k - n_rigid - 1
         omegas[i] = root
-        c = _null_vector(_coefficient_matrix(beam, root, kinds)).reshape(beam.n_segments, 4)
-        coefs[i] = c
+        coefs[i] = nulls[j].reshape(beam.n_segments, 4)
         betas[i] = _betas(beam, root)
         kinds_all.append(kinds)
     result = BeamModes(
@@ -1182,14 +1204,22 @@ def _normalise(modes: BeamModes) -> Array:
     beam = modes.beam
     xn = beam.x_nodes
     norm2 = np.zeros(modes.n_modes)
+    # Gauss points of every segment and both ends, evaluated in one call
+    xs, ws = [], []
     for s, seg in enumerate(beam.segments):
         lam_max = float(np.max(modes._beta[:, s])) * seg.length
         xg, wg = _gauss(24 + int(lam_max))
         x = xn[s] + (xg + 1.0) * 0.5 * seg.length
-        x = np.clip(x, xn[s], xn[s + 1])
-        phi = modes.evaluate(x)
+        xs.append(np.clip(x, xn[s], xn[s + 1]))
+        ws.append(wg)
+    allx = np.concatenate([*xs, np.array([0.0, beam.length])])
+    vals = modes.derivatives(allx)
+    start = 0
+    for seg, x, wg in zip(beam.segments, xs, ws, strict=True):
+        phi = vals[0, start : start + x.size]
+        start += x.size
         norm2 += seg.mass_per_length * 0.5 * seg.length * (wg @ (phi * phi))
-    ends = modes.derivatives(np.array([0.0, beam.length]))
+    ends = vals[:, start:]
     for j, end in enumerate((beam.left, beam.right)):
         norm2 += end.mass * ends[0, j] ** 2 + end.rotary_inertia * ends[1, j] ** 2
     scale = 1.0 / np.sqrt(norm2)

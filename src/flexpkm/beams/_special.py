@@ -244,16 +244,21 @@ def _basis_scalar(kind: str, u: float, lam: float) -> Array:
 def end_bases(kinds: tuple[str, ...], lam: NDArray[Any]) -> tuple[Array, Array]:
     """Bases at both ends of every segment: ``B0[s] = basis(kinds[s], 0)``, ``B1[s]`` at
     ``u = lam[s]``; each of shape ``(n_segments, 4, 4)`` (derivative, function)."""
+    return end_bases_masked(np.array([k == "krylov" for k in kinds]), lam)
+
+
+def end_bases_masked(kry: NDArray[np.bool_], lam: NDArray[Any]) -> tuple[Array, Array]:
+    """:func:`end_bases` for any leading shape: ``kry`` (bool) selects the Krylov basis.
+
+    ``kry`` and ``lam`` have the same shape ``(...)``; the bases have shape ``(..., 4, 4)``
+    (derivative, function), e.g. ``(n_freq, n_segments, 4, 4)`` for batched frequencies.
+    """
     lam = np.asarray(lam, dtype=float)
-    ns = lam.size
-    B0 = np.empty((ns, 4, 4))
-    B1 = np.empty((ns, 4, 4))
-    kry = np.array([k == "krylov" for k in kinds])
+    B0 = np.empty((*lam.shape, 4, 4))
+    B1 = np.empty((*lam.shape, 4, 4))
     if kry.any():
         S = krylov(lam[kry])  # (4, n_k)
-        for d in range(4):
-            for jj in range(4):
-                B1[kry, d, jj] = S[(jj - d) % 4]
+        B1[kry] = np.moveaxis(S[_CYCLIC], -1, 0)
         B0[kry] = _KRYLOV_AT_ZERO
     ex = ~kry
     if ex.any():
@@ -273,6 +278,8 @@ def end_bases(kinds: tuple[str, ...], lam: NDArray[Any]) -> tuple[Array, Array]:
     return B0, B1
 
 
+#: ``_CYCLIC[d, j] = (j - d) mod 4``: the d-th derivative of Krylov function j is S_(j-d).
+_CYCLIC = np.array([[(j - d) % 4 for j in range(4)] for d in range(4)])
 _KRYLOV_AT_ZERO = np.array([[float((j - d) % 4 == 0) for j in range(4)] for d in range(4)])
 _EXP_AT_ZERO = np.array(
     [[1.0, 0.0, 1.0, 0.0], [0.0, 1.0, -1.0, 0.0], [-1.0, 0.0, 1.0, 0.0], [0.0, -1.0, -1.0, 0.0]]

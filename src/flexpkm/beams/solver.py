@@ -31,11 +31,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from flexpkm._validation import check_array, check_int, check_options, check_real, readonly
 from flexpkm.beams._special import (
-    _EXP_AT_ZERO,
-    _KRYLOV_AT_ZERO,
+    _CYCLIC,
     basis_kind,
     clamped_count,
     end_bases,
+    end_bases_masked,
     krylov,
     negative_count,
     segment_dsm_terms,
@@ -406,9 +406,6 @@ def _kinds_at(beam: Beam, omega: float) -> tuple[str, ...]:
 # Fast evaluation (precomputed per beam): the same matrices with less Python per call
 # ---------------------------------------------------------------------------------------
 
-#: ``_CYCLIC[d, j] = (j - d) mod 4``: the d-th derivative of Krylov function j is S_(j-d).
-_CYCLIC = np.array([[(j - d) % 4 for j in range(4)] for d in range(4)])
-
 
 class _BeamData:
     """Per-beam constants and index arrays for :func:`_coefficient_matrix_fast`.
@@ -450,46 +447,6 @@ class _BeamData:
             if end.theta_locked:
                 locked.add(node + 1)
         self.free_dofs = np.array([i for i in range(nd) if i not in locked], dtype=np.intp)
-        self._masks: dict[tuple[str, ...], tuple[NDArray[np.intp], NDArray[np.intp]]] = {}
-
-    def masks(self, kinds: tuple[str, ...]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-        """Indices of the Krylov-basis and of the exponential-basis segments."""
-        m = self._masks.get(kinds)
-        if m is None:
-            kry = np.array([k == "krylov" for k in kinds])
-            m = (np.flatnonzero(kry), np.flatnonzero(~kry))
-            self._masks[kinds] = m
-        return m
-
-
-def _end_bases_fast(data: _BeamData, kinds: tuple[str, ...], lam: Array) -> tuple[Array, Array]:
-    """:func:`~flexpkm.beams._special.end_bases` with precomputed masks."""
-    ik, ie = data.masks(kinds)
-    ns = data.ns
-    B0 = np.empty((ns, 4, 4))
-    B1 = np.empty((ns, 4, 4))
-    if ik.size:
-        S = krylov(lam[ik])  # (4, n_k)
-        B1[ik] = np.moveaxis(S[_CYCLIC], -1, 0)
-        B0[ik] = _KRYLOV_AT_ZERO
-    if ie.size:
-        le = lam[ie]
-        c, s, e = np.cos(le), np.sin(le), np.exp(-le)
-        b0 = np.empty((le.size, 4, 4))
-        b0[:] = _EXP_AT_ZERO
-        b0[:, :, 3] = e[:, None]
-        B0[ie] = b0
-        one = np.ones_like(le)
-        B1[ie] = np.stack(
-            (
-                np.stack((c, s, e, one), axis=-1),
-                np.stack((-s, c, -e, one), axis=-1),
-                np.stack((-c, -s, e, one), axis=-1),
-                np.stack((s, -c, -e, one), axis=-1),
-            ),
-            axis=1,
-        )
-    return B0, B1
 
 
 def _coefficient_matrices(data: _BeamData, omegas: Array, kry: NDArray[np.bool_]) -> Array:
@@ -504,27 +461,7 @@ def _coefficient_matrices(data: _BeamData, omegas: Array, kry: NDArray[np.bool_]
     nw = omegas.size
     betas = np.sqrt(omegas)[:, None] * data.q[None, :]  # (nw, ns)
     lam = betas * data.lengths[None, :]
-    B0 = np.empty((nw, ns, 4, 4))
-    B1 = np.empty((nw, ns, 4, 4))
-    if kry.any():
-        S = krylov(lam[kry])  # (4, n_k)
-        B1[kry] = np.moveaxis(S[_CYCLIC], -1, 0)
-        B0[kry] = _KRYLOV_AT_ZERO
-    ex = ~kry
-    if ex.any():
-        le = lam[ex]
-        c, s, e = np.cos(le), np.sin(le), np.exp(-le)
-        b0 = np.empty((le.size, 4, 4))
-        b0[:] = _EXP_AT_ZERO
-        b0[:, :, 3] = e[:, None]
-        B0[ex] = b0
-        b1 = np.empty((le.size, 4, 4))
-        b1[:, :, 3] = 1.0
-        b1[:, 0, 0], b1[:, 0, 1], b1[:, 0, 2] = c, s, e
-        b1[:, 1, 0], b1[:, 1, 1], b1[:, 1, 2] = -s, c, -e
-        b1[:, 2, 0], b1[:, 2, 1], b1[:, 2, 2] = -c, -s, e
-        b1[:, 3, 0], b1[:, 3, 1], b1[:, 3, 2] = s, -c, -e
-        B1[ex] = b1
+    B0, B1 = end_bases_masked(kry, lam)
     A = np.zeros((nw, n, n))
     w2 = (omegas * omegas)[:, None]
     EI = data.EI

@@ -48,8 +48,8 @@ from flexpkm.errors import ConfigurationError, ConvergenceError, InputError
 from flexpkm.kinematics import (
     ParallelMachine,
     ResolvedConfiguration,
+    configuration_or_first,
     machine_from_model,
-    resolve_configuration,
     rotation,
 )
 from flexpkm.models.pkm import PKMModel
@@ -62,6 +62,26 @@ STANDARD_GRAVITY = 9.80665
 #: Thesis defaults (section 2.2.3, Table 2.3): first two fixed-mass / pinned-pinned modes.
 DEFAULT_OUT_OF_PLANE: tuple[tuple[str, int], ...] = (("fixed-mass", 1), ("fixed-mass", 2))
 DEFAULT_IN_PLANE: tuple[tuple[str, int], ...] = (("pinned-pinned", 1), ("pinned-pinned", 2))
+
+
+#: Largest loop-closure residual of the forward kinematics of the elastic machine [m].
+CLOSURE_TOL = 1e-14
+
+#: Most Newton iterations of that closure.
+CLOSURE_MAX_ITER = 30
+
+
+def closure_singular() -> ConfigurationError:
+    """The error of a singular closure Jacobian (internal, shared with the kernel)."""
+    return ConfigurationError("closure of the elastic machine is singular (parallel singularity)")
+
+
+def closure_failed(max_iter: int, residual: float) -> ConvergenceError:
+    """The error of a closure that did not converge (internal, shared with the kernel)."""
+    return ConvergenceError(
+        f"closure of the elastic machine did not converge in {max_iter} Newton steps "
+        f"(residual {residual:.3g} m)"
+    )
 
 
 def _cross(a: Array, b: Array) -> Array:
@@ -585,8 +605,8 @@ class PKMDynamics:
         self,
         q: ArrayLike,
         *,
-        tol: float = 1e-14,
-        max_iter: int = 30,
+        tol: float = CLOSURE_TOL,
+        max_iter: int = CLOSURE_MAX_ITER,
     ) -> Array:
         """Passive joints and pose for given actuated joints and modal coordinates.
 
@@ -628,7 +648,7 @@ class PKMDynamics:
         return readonly(out[:-1].copy())
 
     def _closure(
-        self, qe: Array, *, tol: float = 1e-14, max_iter: int = 30
+        self, qe: Array, *, tol: float = CLOSURE_TOL, max_iter: int = CLOSURE_MAX_ITER
     ) -> tuple[Array, _Geometry]:
         """Newton on the closures for (q_p, x) in the extended ``qe``; returns it and its
         geometry (whose ``phi_q`` the caller reuses).
@@ -650,15 +670,10 @@ class PKMDynamics:
             try:
                 step = np.linalg.solve(geo.phi_q[:, dep], geo.phi)
             except np.linalg.LinAlgError:
-                raise ConfigurationError(
-                    "closure of the elastic machine is singular (parallel singularity)"
-                ) from None
+                raise closure_singular() from None
             out[dep] -= step
             last = res
-        raise ConvergenceError(
-            f"closure of the elastic machine did not converge in {max_iter} Newton steps "
-            f"(residual {res:.3g} m)"
-        )
+        raise closure_failed(max_iter, res)
 
     @property
     def _dep(self) -> NDArray[np.int64]:
@@ -768,16 +783,7 @@ def pkm_dynamics(
         raise InputError(f"zeta must be < 1, got {zeta!r}")
     ca = check_nonnegative("actuator_damping", actuator_damping)
     cr = check_nonnegative("revolute_damping", revolute_damping)
-    if sum(v is not None for v in (config, joints, pose)) > 1:
-        raise InputError("give at most one of config, joints, pose")
-    if isinstance(config, ResolvedConfiguration):
-        cfg = config
-    elif config is None and joints is None and pose is None:
-        if not model.configurations:
-            raise ConfigurationError(f"model {model.name!r} defines no configurations")
-        cfg = resolve_configuration(model, model.configurations[0].name)
-    else:
-        cfg = resolve_configuration(model, config, joints=joints, pose=pose)
+    cfg = configuration_or_first(model, config, joints=joints, pose=pose)
     machine = machine_from_model(model, revolute_radii=cfg.revolute_radii)
     kinds = tuple(j.kind for j in machine.chains[0].joints)
     for ch in machine.chains:
@@ -794,11 +800,7 @@ def pkm_dynamics(
         for o, i_ in zip(outs, ins, strict=True)
     )
     st = model.structure
-    if st is not None and st.platform_inertia is not None:
-        J = np.diag(st.platform_inertia)
-    else:
-        rp, tp = model.geometry.platform_radius, model.geometry.platform_thickness
-        J = np.diag([mp * (3 * rp * rp + tp * tp) / 12.0] * 2 + [mp * rp * rp / 2.0])
+    J = np.diag(model.platform_principal_inertia(mp))
     # chain bodies [E]: carriage at the column foot, column at mid-height, housing at B
     ch0 = machine.chains[0]
     foot = ch0.joints[1].origin + ch0.joints[2].origin

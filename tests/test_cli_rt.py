@@ -42,7 +42,25 @@ def test_rt_pkm_link_json() -> None:
     assert out["max_abs_diff_vs_python"] < 1e-9
     att = out["attenuation_db"]["mode3"]
     assert att["measured"] == pytest.approx(att["predicted"], abs=1e-6)
-    assert out["configuration"] == "T52-Home"
+    assert out["configuration"] == "T52-Home" and out["plant"] == "pkm-link"
+    assert out["plant_set"]["type"] == "configuration set"
+    assert out["stable_for_all_plants"] is True
+
+
+@needs_cc
+@pytest.mark.slow
+def test_rt_smartlink_default_with_feedthrough() -> None:
+    """The default plant: the [E] smart link's 1x member with the static correction, a
+    feed-through D the C program carries (Dy on the output, Dm = 0 behind the filter):
+    the C run equals the Python loop, the measured attenuation of the (well excited,
+    fast-settling) mode 3 band equals the prediction."""
+    res = run_cli("rt", "--duration", "2", "--deterministic-only", "--json")
+    assert res.exit_code == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["plant"] == "smartlink" and out["plant_set"]["type"] == "tip-mass family"
+    assert out["max_abs_diff_vs_python"] < 1e-9
+    att = out["attenuation_db"]["mode3"]
+    assert att["measured"] == pytest.approx(att["predicted"], abs=1e-3)
 
 
 @needs_cc
@@ -69,11 +87,14 @@ def test_rt_table51_timed_and_emit(tmp_path: object) -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (("--link", "2"), "link 2 of 'prototype3_smartlink' is not a smart link"),
-        (("--configs", "T52-Home,XX"), "unknown configuration 'XX'"),
-        (("--config", "T52-ZZ"), "--config 'T52-ZZ' is not one of --configs"),
+        (("--plant", "pkm-link", "--link", "2"), "link 2 of 'prototype3_smartlink' is not a smart"),
+        (("--plant", "pkm-link", "--configs", "T52-Home,XX"), "unknown configuration 'XX'"),
+        (("--plant", "pkm-link", "--config", "T52-ZZ"), "--config 'T52-ZZ' is not one of"),
         (("--fs-hz", "-4000"), "--fs-hz must be > 0"),
         (("--plant", "table51", "--link", "1"), "--link applies to --plant pkm-link only"),
+        (("--plant", "smartlink", "--config", "T52-Home"), "--config applies to --plant pkm-link"),
+        (("--plant", "smartlink", "--configs", "Home"), "--configs applies to --plant pkm-link"),
+        (("--plant", "pkm-link", "--fs-hz", "2000"), "--fs-hz must be > 2 x the highest"),
         (("--scheme", "fast-irc"), "--scheme must be one of"),
         (("--chirp-hz", "0,1,2"), "--chirp-hz expects f0,f1"),
     ],

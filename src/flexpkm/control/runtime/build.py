@@ -86,7 +86,7 @@ def plant_header(loop: SampledLoop) -> str:
     """Text of ``flexpkm_rt_plant_data.h``: the sampled plant in fixed arrays."""
     if not isinstance(loop, SampledLoop):
         raise InputError(f"loop must be a SampledLoop, got {type(loop).__name__}")
-    arrays = (loop.Ad, loop.Bd, loop.Cm, loop.Cy)
+    arrays = (loop.Ad, loop.Bd, loop.Cm, loop.Cy, np.array([loop.Dm, loop.Dy]))
     if not all(np.all(np.isfinite(a)) for a in arrays):
         raise InputError("the sampled plant's matrices are not finite")
     nx = loop.n_states
@@ -94,13 +94,16 @@ def plant_header(loop: SampledLoop) -> str:
  * for {loop.plant_name}.  Exact zero-order-hold discretisation of the plant and
  * its anti-aliasing filter (order {loop.aa_order}, cut-off {loop.aa_cutoff_hz:g} Hz)
  * at fs = {loop.fs_hz:g} Hz:
- * x_(k+1) = Ad x_k + Bd v_k, y_k = Cy x_k (plant output), m_k = Cm x_k (measured). */
+ * x_(k+1) = Ad x_k + Bd v_k, y_k = Cy x_k + Dy v_k (plant output),
+ * m_k = Cm x_k + Dm v_k (measured). */
 #ifndef FLEXPKM_RT_PLANT_DATA_H
 #define FLEXPKM_RT_PLANT_DATA_H
 
 #define FLEXPKM_RT_NX {nx}
 #define FLEXPKM_RT_DELAY {loop.delay_samples}
 #define FLEXPKM_RT_FS_HZ {loop.fs_hz:.17g}
+#define FLEXPKM_RT_DM ({loop.Dm:.17g})
+#define FLEXPKM_RT_DY ({loop.Dy:.17g})
 
 static const double flexpkm_rt_Ad[FLEXPKM_RT_NX][FLEXPKM_RT_NX] = {_c_array(loop.Ad)};
 static const double flexpkm_rt_Bd[FLEXPKM_RT_NX] = {_c_array(loop.Bd)};

@@ -60,17 +60,20 @@ double flexpkm_rt_step(flexpkm_rt_state *s, double d, int closed, double *y)
 {
     double u = 0.0;
     double v;
-    *y = flexpkm_rt_plant_output(s);
-    if (closed) {
-        u = flexpkm_rt_controller(s, flexpkm_rt_plant_measured(s));
-    }
 #if FLEXPKM_RT_DELAY > 0
     v = d + s->delayed[s->head];
+    if (closed) {
+        u = flexpkm_rt_controller(s, flexpkm_rt_plant_measured(s) + FLEXPKM_RT_DM * v);
+    }
     s->delayed[s->head] = u;
     s->head = (s->head + 1) % FLEXPKM_RT_DELAY;
 #else
+    if (closed) {
+        u = flexpkm_rt_controller(s, flexpkm_rt_plant_measured(s)); /* Dm = 0 (checked) */
+    }
     v = d + u;
 #endif
+    *y = flexpkm_rt_plant_output(s) + FLEXPKM_RT_DY * v;
     flexpkm_rt_plant_update(s, v);
     return u;
 }

@@ -1,7 +1,7 @@
 """Real-time runtime (issue 13): C compute time per controller + plant step at 4 kHz.
 
 The PKM-link loop of ``flexpkm rt`` (modified IRC on the T52-Home plant of the prototype
-III smart link: 12 states of plant + Bessel filter, one controller section): the C
+III smart link: 10 states of plant + Bessel filter, one controller section): the C
 program's median computation time per step in its deterministic run, against the 250 us
 budget of the thesis's 4 kHz loop, and against the Python loop
 (:func:`flexpkm.control.runtime.simulate`) in the same run.  Goal: the C step within
@@ -22,7 +22,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from flexpkm.control import compare_schemes
+from flexpkm.control import SampledLoop, TuningOptions, tune_robust
+from flexpkm.control.pkm_link import configuration_set
 from flexpkm.control.runtime import (
     build_program,
     periodic_chirp,
@@ -43,9 +44,11 @@ def main() -> bool:
         print("   no system C compiler: skipped")
         return True
     model = load_model("prototype3_smartlink", kind="pkmlink")
-    fam = pkm_link_family(model, ["T52-Home", "T52-AA", "T52-BB", "T52-CC"]).family
-    study = compare_schemes(fam, ["modified-irc"], target_modes=(3,), fs_hz=FS)
-    loop = sampled_loop(study.schemes[0].discrete, fam, 0)
+    pset = configuration_set(pkm_link_family(model, ["T52-Home", "T52-AA", "T52-BB", "T52-CC"]))
+    design = tune_robust(
+        pset, "modified-irc", (3,), loop=SampledLoop(FS), options=TuningOptions(n_check=0)
+    )
+    loop = sampled_loop(design.evaluation.discrete, pset.family, 0)
     n = int(2 * FS)
     d = periodic_chirp(FS, n, f1_hz=0.475 * FS)
     with tempfile.TemporaryDirectory() as tmp:

@@ -74,36 +74,39 @@ def save_family_plot(fam: PKMLinkFamily, path: str | os.PathLike[str]) -> Path:
     return save_figure(fig, path)
 
 
-def save_design_plot(
-    design: PKMLinkDesign, loops: dict[str, Any], path: str | os.PathLike[str]
-) -> Path:
-    """Open- and closed-loop |y/d| of the sampled loops, one panel per configuration
-    (Fig. 5.14).
-
-    Parameters
-    ----------
-    design : PKMLinkDesign
-    loops : mapping of configuration name to SampledLoop
-        The sampled loops (one scheme) to draw.
-    path : str or Path
-    """
-    n = len(loops)
+def plot_design(design: PKMLinkDesign, fig: Any = None, *, at_rate: bool | None = None) -> Any:
+    """Open- and closed-loop |y/d| of the sampled loop, one panel per configuration
+    (Fig. 5.14), at the rate that works (if one was found) or at the design rate."""
+    plt = pyplot()
+    use_rate = design.comparison.rate_loop is not None if at_rate is None else at_rate
+    f, ol, cl = design.frf_curves(at_rate=use_rate)
+    names = design.plant_set.labels
+    n = len(names)
     cols = 2 if n > 1 else 1
     rows = -(-n // cols)
-    fig, axes = new_figure(rows, cols, size=(10.0, 3.2 * rows), squeeze=False)
-    fs = design.fs_hz
-    f = np.linspace(20.0, min(1800.0, 0.499 * fs), 3000)
-    for k, (name, loop) in enumerate(loops.items()):
+    figure = fig if fig is not None else plt.figure(figsize=(10.0, 3.2 * rows))
+    axes = figure.subplots(rows, cols, squeeze=False)
+    fs = design.design(at_rate=use_rate).evaluation.loop.fs_hz
+    for k, name in enumerate(names):
         axis = axes[k // cols][k % cols]
-        w = 2 * np.pi * f
-        axis.plot(f, 20 * np.log10(np.abs(loop.frf(w, closed=False))), lw=1.0, label="open loop")
-        axis.plot(f, 20 * np.log10(np.abs(loop.frf(w))), lw=1.0, label="closed loop")
-        axis.set_title(f"{name} ({fs / 1e3:g} kHz sampled loop)", fontsize=9)
+        axis.plot(f, 20 * np.log10(np.abs(ol[k])), lw=1.0, label="open loop")
+        axis.plot(f, 20 * np.log10(np.abs(cl[k])), lw=1.0, label=f"closed loop ({design.scheme})")
+        axis.set_title(f"{name} ({fs / 1e3:.3g} kHz sampled loop)", fontsize=9)
         axis.set_xlabel("frequency [Hz]")
         axis.set_ylabel("|y/d| [dB]")
         axis.legend(fontsize=7)
     for k in range(n, rows * cols):
         axes[k // cols][k % cols].set_visible(False)
+    return figure
+
+
+def save_design_plot(
+    design: PKMLinkDesign, path: str | os.PathLike[str], *, at_rate: bool | None = None
+) -> Path:
+    """Write :func:`plot_design` to ``path``."""
+    n = len(design.plant_set.labels)
+    fig = pyplot().figure(figsize=(10.0, 3.2 * -(-n // 2)), constrained_layout=True)
+    plot_design(design, fig, at_rate=at_rate)
     return save_figure(fig, path)
 
 

@@ -9,8 +9,11 @@ gives its exact frequency responses (open and closed loop).
 
 One sample ``k`` (the model of :func:`flexpkm.control.discrete_loop`)::
 
-    y_k = Cy x_k,   m_k = Cm x_k,   u_k = K(m_k),   v_k = d_k + u_{k-D},
-    x_{k+1} = Ad x_k + Bd v_k
+    v_k = d_k + u_{k-D},   m_k = Cm x_k + Dm v_k,   u_k = K(m_k),
+    y_k = Cy x_k + Dy v_k,   x_{k+1} = Ad x_k + Bd v_k
+
+(with ``D = 0``: ``v_k = d_k + u_k`` and ``Dm = 0``).  The plant is the one
+discretisation of :mod:`flexpkm.control.sampled` in real modal form.
 
 References
 ----------
@@ -27,22 +30,18 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import scipy.linalg as sla
-import scipy.signal as sig
 from numpy.typing import ArrayLike, NDArray
 
 from flexpkm._validation import check_array, check_int, readonly
-from flexpkm.control.discrete import DiscreteController, bessel_filter, check_fs_hz
+from flexpkm.control.discrete import DiscreteController, check_fs_hz
+from flexpkm.control.sampled import SampledLoop as ControlLoop
+from flexpkm.control.sampled import check_sampling, sample_plants
 from flexpkm.errors import InputError
 from flexpkm.systems import ModalFamily
 
 __all__ = ["SampledLoop", "sampled_loop", "simulate"]
 
 Array = NDArray[np.float64]
-
-#: A mode whose damped frequency times the sample period is within this of a multiple of
-#: pi is sampled pathologically: the ZOH-sampled plant loses its controllability.
-_PATHOLOGICAL_TOL = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,6 +69,9 @@ class SampledLoop:
     aa_cutoff_hz : float
         Its cut-off [Hz] (NaN: none).
     plant_name : str
+    Dm, Dy : float
+        Feed-through of the actuator voltage into the measured and the plant output [V/V]
+        (the plant's static correction; ``Dm`` is zero behind a filter).
     """
 
     Ad: Array
@@ -82,6 +84,8 @@ class SampledLoop:
     aa_order: int
     aa_cutoff_hz: float
     plant_name: str = ""
+    Dm: float = 0.0
+    Dy: float = 0.0
 
     @property
     def n_states(self) -> int:
@@ -105,7 +109,7 @@ class SampledLoop:
         kd = -self.controller.frf(w)  # K_d(e^{iwT}) (the controller's u/m is -K_d)
         for j, zj in enumerate(z):
             x = np.linalg.solve(zj * np.eye(n) - self.Ad, self.Bd)
-            gy, gm = self.Cy @ x, self.Cm @ x
+            gy, gm = self.Cy @ x + self.Dy, self.Cm @ x + self.Dm
             out[j] = gy if not closed else gy / (1.0 + kd[j] * zj ** (-self.delay_samples) * gm)
         return readonly(out)
 
@@ -133,17 +137,21 @@ def sampled_loop(
 ) -> SampledLoop:
     """The sampled loop of plant ``i`` of ``family`` under ``controller``.
 
+    The plant is :func:`flexpkm.control.sampled.sample_plants`'s exact partial-fraction
+    ZOH equivalent (with the filter and the plant's feed-through), in its real modal form
+    (:meth:`~flexpkm.control.sampled.SampledPlants.real_realisation`): the loop the
+    robust design is judged on, in fixed real arrays for the C program.
+
     Parameters
     ----------
     controller : DiscreteController
         From :func:`flexpkm.control.discretise`; its ``fs_hz`` is the loop's rate.
     family : ModalFamily
-        Plant family; plant ``i`` (default the nominal) in the block-diagonal modal form
-        :meth:`~flexpkm.systems.ModalFamily.state_space`.
+        Plant family; plant ``i`` (default the nominal).
     delay_samples : int
         Computation delay [samples] (thesis target: one).
     aa_order, aa_cutoff_hz : int, float or None
-        Bessel anti-aliasing filter on the sensor (``None``: none).
+        Bessel anti-aliasing filter on the sensor (``None`` or order 0: none).
 
     Returns
     -------
@@ -152,14 +160,13 @@ def sampled_loop(
     Raises
     ------
     InputError
-        A mode sampled pathologically (its damped frequency a multiple of the Nyquist
-        frequency: the sampled plant is not controllable), a non-finite discretisation, a
-        sample rate out of range.
+        A mode sampled pathologically (:func:`flexpkm.control.sampled.check_sampling`), a
+        non-finite discretisation, a sample rate out of range, a feed-through into the
+        measured output without a computation delay (an algebraic loop).
 
     References
     ----------
-    Franklin, Powell, Workman (1998), eq. (6.12): ``[[Ad, Bd], [0, 1]] = expm([[A, B], [0,
-    0]] T)``; Kalman, Ho, Narendra (1963).
+    Franklin, Powell, Workman (1998), section 6.2; Kalman, Ho, Narendra (1963).
     """
     if not isinstance(controller, DiscreteController):
         raise InputError(
@@ -170,50 +177,42 @@ def sampled_loop(
     fs = check_fs_hz(controller.fs_hz, "controller.fs_hz")
     idx = family.nominal if i is None else check_int("i", i, lo=0, hi=family.n_plants - 1)
     nd = check_int("delay_samples", delay_samples, lo=0, hi=20)
-    T = 1.0 / fs
-    wd = family.omega[idx] * np.sqrt(1.0 - family.zeta**2)
-    ratio = wd * T / np.pi
-    bad = np.flatnonzero(np.abs(ratio - np.round(ratio)) < _PATHOLOGICAL_TOL)
-    if bad.size:
-        r = int(bad[0])
-        raise InputError(
-            f"fs_hz = {fs:g}: mode {r + 1} ({wd[r] / (2 * np.pi):.6g} Hz damped) is a multiple "
-            "of the Nyquist frequency, where the sampled plant loses its controllability "
-            "(pathological sampling); choose another sample rate"
-        )
-    ss = family.state_space(idx)
-    a, b, c = ss.A, ss.B, ss.C
-    ng = a.shape[0]
-    if aa_cutoff_hz is not None and aa_order > 0:
-        bf, af = bessel_filter(aa_order, aa_cutoff_hz)
-        af_, bf_, cf_, df_ = sig.tf2ss(bf, af)
-        nf = af_.shape[0]
-        a = np.block([[a, np.zeros((ng, nf))], [bf_ @ c, af_]])
-        b = np.vstack([b, np.zeros((nf, 1))])
-        cm = np.hstack([df_ @ c, cf_])
-        order, cutoff = int(aa_order), float(aa_cutoff_hz)
-    else:
-        cm, order, cutoff = c, 0, float("nan")
-    cy = np.hstack([c, np.zeros((1, a.shape[0] - ng))])
-    n = a.shape[0]
-    aug = np.zeros((n + 1, n + 1))
-    aug[:n, :n] = a * T
-    aug[:n, n:] = b * T
-    e = sla.expm(aug)
-    ad, bd = e[:n, :n], e[:n, n]
-    if not (np.all(np.isfinite(ad)) and np.all(np.isfinite(bd))):
+    one = ModalFamily(
+        family.omega[idx : idx + 1],
+        family.residues[idx : idx + 1],
+        family.zeta[idx : idx + 1],
+        feedthrough=family.feedthrough[idx : idx + 1],
+        name=family.name,
+    )
+    check_sampling(one, fs)
+    cutoff = None if aa_cutoff_hz is None or aa_order <= 0 else float(aa_cutoff_hz)
+    cfg = ControlLoop(
+        fs_hz=fs,
+        delay_samples=nd,
+        aa_order=aa_order if cutoff is not None else 4,
+        aa_cutoff_hz=cutoff,
+    )
+    ad, bd, cm, cy, dm, dy = sample_plants(one, cfg).real_realisation(0)
+    if not all(np.all(np.isfinite(a)) for a in (ad, bd, cm, cy)):
         raise InputError(f"fs_hz = {fs:g}: the zero-order-hold discretisation is not finite")
+    if nd == 0 and dm != 0.0:
+        raise InputError(
+            "delay_samples = 0 with a feed-through into the measured output is an algebraic "
+            "loop; use an anti-aliasing filter or a computation delay"
+        )
     return SampledLoop(
-        Ad=readonly(np.array(ad)),
-        Bd=readonly(np.array(bd)),
-        Cm=readonly(np.array(cm[0], dtype=float)),
-        Cy=readonly(np.array(cy[0], dtype=float)),
+        Ad=ad,
+        Bd=bd,
+        Cm=cm,
+        Cy=cy,
         controller=controller,
         delay_samples=nd,
         fs_hz=fs,
-        aa_order=order,
-        aa_cutoff_hz=cutoff,
+        aa_order=int(aa_order) if cutoff is not None else 0,
+        aa_cutoff_hz=float("nan") if cutoff is None else cutoff,
         plant_name=f"{family.name} [{idx}]",
+        Dm=dm,
+        Dy=dy,
     )
 
 
@@ -249,11 +248,14 @@ def simulate(loop: SampledLoop, d: ArrayLike, *, closed: bool = True) -> tuple[A
     ad, bd, cm, cy = loop.Ad, loop.Bd, loop.Cm, loop.Cy
     y = np.empty(dist.size)
     u = np.empty(dist.size)
+    dm, dy = loop.Dm, loop.Dy
     for k in range(dist.size):
-        y[k] = cy @ x
+        # the order of the C step (flexpkm_rt.c): v first (it does not depend on u_k when
+        # there is a delay), then the controller, the output and the update
+        v = dist[k] + line[head] if loop.delay_samples > 0 else 0.0
         uk = 0.0
         if closed:
-            s = float(cm @ x)
+            s = float(cm @ x) + dm * v
             for q in range(ns):  # transposed direct form II, as the C header
                 c = sos[q]
                 out = c[0] * s + zc[q, 0]
@@ -263,10 +265,10 @@ def simulate(loop: SampledLoop, d: ArrayLike, *, closed: bool = True) -> tuple[A
             uk = s
         u[k] = uk
         if loop.delay_samples > 0:
-            v = dist[k] + line[head]
             line[head] = uk
             head = (head + 1) % loop.delay_samples
         else:
             v = dist[k] + uk
+        y[k] = float(cy @ x) + dy * v
         x = ad @ x + bd * v
     return readonly(y), readonly(u)

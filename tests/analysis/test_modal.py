@@ -334,3 +334,22 @@ def test_machine_sparse_shift_invert_equals_dense(config: str) -> None:
     np.testing.assert_allclose(
         Pd @ sparse.shapes, sparse.shapes, atol=1e-6 * np.abs(sparse.shapes).max()
     )
+
+
+@pytest.mark.parametrize("seed", [3, 11])
+def test_lean_operators_identical(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The Lanczos path applies ``(K - sigma M)^-1`` and ``M`` by the bare kernels
+    (``dpbtrs``, ``csr_matvec``) instead of scipy's wrappers: the same arithmetic, so the
+    modes must be identical bit for bit to those of the wrapped operators."""
+    import functools
+
+    from flexpkm.analysis import modal as modal_module
+
+    fe = assemble(random_frame(seed))
+    lean = modal_analysis(fe, 8, **EIGSH)
+    monkeypatch.setattr(
+        modal_module, "_eigsh", functools.partial(modal_module._eigsh, lean=False)
+    )
+    ref = modal_analysis(fe, 8, **EIGSH)
+    np.testing.assert_array_equal(lean.omega, ref.omega)
+    np.testing.assert_array_equal(lean.shapes, ref.shapes)

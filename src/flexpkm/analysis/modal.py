@@ -592,6 +592,69 @@ class _BandedCholesky:
         out: Array = x[self._inv]
         return out
 
+    def solve_vector(self, b: Array) -> Array:
+        """``A⁻¹ b`` for one vector: LAPACK ``dpbtrs`` called directly.
+
+        The same LAPACK routine as :meth:`solve` (so the same numbers), without
+        ``cho_solve_banded``'s argument handling, which costs more than the solve itself
+        for the few-hundred-dof bands of a Lanczos step.
+        """
+        x, info = _DPBTRS(self._factor, np.ravel(b)[self._perm], lower=0)
+        if info != 0:  # pragma: no cover - the factor is a valid Cholesky factor
+            raise ConvergenceError(f"dpbtrs failed (info {info})")
+        out: Array = x[self._inv]
+        return out
+
+
+_DPBTRS = sla.get_lapack_funcs("pbtrs", dtype=np.float64)
+
+
+class _VectorOperator(spla.LinearOperator):  # type: ignore[misc]
+    """A square operator applied to one vector at a time by ``func``, with nothing else.
+
+    ARPACK's reverse communication calls the operator and the mass matrix a few hundred
+    times per solve; ``LinearOperator.matvec``'s and scipy.sparse's argument checks then
+    cost more than the products of a few-thousand-dof frame.  ``func`` computes the same
+    numbers, so the eigenpairs are identical (the invariant test
+    ``test_lean_operators_identical`` compares them bit for bit).
+    """
+
+    def __init__(self, n: int, func: Any) -> None:
+        self._func = func
+        super().__init__(np.float64, (n, n))
+
+    def _matvec(self, x: Array) -> Array:
+        out: Array = self._func(x)
+        return out
+
+    def matvec(self, x: Array) -> Array:
+        out: Array = self._func(x)
+        return out
+
+
+def _csr_vector_product(A: Any) -> Any:
+    """``x -> A @ x`` for a CSR matrix and one vector, by scipy's own ``csr_matvec`` kernel
+    (the one ``A @ x`` ends in), or by ``A @ x`` when that kernel is not importable."""
+    A = sp.csr_matrix(A)
+    n_rows, n_cols = A.shape
+    try:
+        from scipy.sparse._sparsetools import csr_matvec
+    except ImportError:  # pragma: no cover - scipy moved its private kernel
+
+        def product(x: Array) -> Array:
+            out: Array = np.asarray(A @ np.ravel(x))
+            return out
+
+        return product
+    indptr, indices, data = A.indptr, A.indices, A.data
+
+    def kernel(x: Array) -> Array:
+        y = np.zeros(n_rows)
+        csr_matvec(n_rows, n_cols, indptr, indices, data, np.ravel(x), y)
+        return y
+
+    return kernel
+
 
 #: Largest band storage ``(bandwidth + 1) * n`` of :func:`_banded_cholesky` [entries].
 _MAX_BAND_ENTRIES = 30_000_000
@@ -653,11 +716,13 @@ def _symmetric_lu(K: Any, M: Any, shift: float) -> Any:
 
 
 def _eigsh(
-    K: Any, M: Any, k: int, sigma: float, tol: float, shifted: Any = None
+    K: Any, M: Any, k: int, sigma: float, tol: float, shifted: Any = None, lean: bool = True
 ) -> tuple[Array, Array]:
     """``k`` eigenpairs nearest ``sigma`` by shift-invert Lanczos (ARPACK mode 3).
 
-    ``shifted`` is an LU of ``K - sigma M`` to apply the inverse with (default: eigsh's).
+    ``shifted`` is an LU of ``K - sigma M`` to apply the inverse with (default: eigsh's);
+    ``lean`` applies it and ``M`` through :class:`_VectorOperator` (same numbers, less
+    Python per Lanczos step).
     """
     n = K.shape[0]
     ncv = min(n - 1, max(2 * k + 1, k + 20))
@@ -666,13 +731,17 @@ def _eigsh(
     # so only a start fixed here makes a model's modes independent of what ran before.
     v0 = np.random.default_rng(n).standard_normal(n)
     try:
-        opinv = (
-            None
-            if shifted is None
-            else spla.LinearOperator((n, n), matvec=shifted.solve, dtype=np.float64)
-        )
+        opinv: Any = None
+        M_op = M
+        if lean:
+            if shifted is not None:
+                banded = isinstance(shifted, _BandedCholesky)
+                opinv = _VectorOperator(n, shifted.solve_vector if banded else shifted.solve)
+            M_op = _VectorOperator(n, _csr_vector_product(M))
+        elif shifted is not None:
+            opinv = spla.LinearOperator((n, n), matvec=shifted.solve, dtype=np.float64)
         lam, vec = spla.eigsh(
-            K, k=k, M=M, sigma=sigma, which="LM", ncv=ncv, tol=tol, v0=v0, OPinv=opinv
+            K, k=k, M=M_op, sigma=sigma, which="LM", ncv=ncv, tol=tol, v0=v0, OPinv=opinv
         )
     except spla.ArpackNoConvergence as exc:
         raise ConvergenceError(f"eigsh did not converge for {k} modes: {exc}") from None

@@ -14,9 +14,10 @@ identically in both (Euler-Bernoulli tubes, a point mass with rotary inertia at 
 node, clamped feet), each rebuilt for a sequence of configurations of the same topology
 (the nodes moved) as a sweep does, then 20 modes: OpenSeesPy rebuilds its model (nodes,
 masses, fixities, elements) and runs ``eigen`` (ARPACK on its banded solver); flexpkm
-builds the ``Frame`` at the new nodes from the members, masses and supports of the
-topology (made once: they do not change with the configuration), assembles it and runs the
-Sturm-checked ``modal_analysis``.  The frequencies agree to ~1e-9 (flexpkm's
+moves the nodes of the topology's ``Frame`` (made and validated once: members, masses and
+supports do not change with the configuration) with ``Frame.with_nodes``, assembles it
+(reusing the topology's mesh indices, constraint transform and sparsity pattern) and runs
+the Sturm-checked ``modal_analysis``.  The frequencies agree to ~1e-9 (flexpkm's
 members need a density > 0: 1e-6 kg/m^3 adds ~1e-10 of the nodal masses).  Goal >= 2x.
 """
 
@@ -105,26 +106,31 @@ def _space_frame(nx: int, ny: int, nz: int, shift: float) -> tuple[Any, list[Any
     return X, members, feet
 
 
-def _flexpkm_parts(X: Any, members: list[Any], feet: list[int]) -> tuple[Any, ...]:
-    """The parts of a frame that a configuration does not change (members, masses,
-    supports, output): built once per topology, as a sweep of one machine does."""
-    from flexpkm.fem import Element, Material, OutputPoint, PointMass, Support, circular_tube
+def _flexpkm_topology(X: Any, members: list[Any], feet: list[int]) -> Any:
+    """The frame of one topology (members, masses, supports, output), validated once; a
+    configuration moves its nodes (``Frame.with_nodes``), as a sweep of one machine does."""
+    from flexpkm.fem import (
+        Element,
+        Frame,
+        Material,
+        OutputPoint,
+        PointMass,
+        Support,
+        circular_tube,
+    )
 
     mat = Material(_E, 1e-6, _NU)
     sec = circular_tube(0.1, 0.08)
     els = tuple(Element((a, b), sec, mat, n_sub=1, theory="euler-bernoulli") for a, b in members)
     fixed = set(feet)
     pm = tuple(PointMass(n, _MASS, np.full(3, _ROT)) for n in range(X.shape[1]) if n not in fixed)
-    return els, pm, tuple(Support(n) for n in feet), (OutputPoint("top", X.shape[1] - 1),)
+    supports = tuple(Support(n) for n in feet)
+    return Frame(X, els, pm, supports=supports, outputs=(OutputPoint("top", X.shape[1] - 1),))
 
 
-def _flexpkm_modes(X: Any, parts: tuple[Any, ...]) -> Any:
+def _flexpkm_modes(X: Any, topology: Any) -> Any:
     """One configuration: the frame at nodes ``X``, its assembly and 20 checked modes."""
-    from flexpkm.fem import Frame
-
-    els, pm, supports, outputs = parts
-    frame = Frame(X, els, pm, supports=supports, outputs=outputs)
-    return modal_analysis(assemble(frame), N_MODES)
+    return modal_analysis(assemble(topology.with_nodes(X)), N_MODES)
 
 
 def _opensees_modes(ops: Any, X: Any, members: list[Any], feet: list[int]) -> Any:
@@ -164,13 +170,13 @@ def opensees_comparison() -> bool | None:
     for dims in OPENSEES_FRAMES:
         shifts = (0.0, 1.0, 2.0)  # three configurations of one topology, as in a sweep
         frames = [_space_frame(*dims, s) for s in shifts]
-        parts = _flexpkm_parts(*frames[0])
+        parts = _flexpkm_topology(*frames[0])
         w_f = _flexpkm_modes(frames[0][0], parts).omega[:N_MODES]
         w_o = _opensees_modes(ops, *frames[0])
         err = float(np.max(np.abs(w_f - w_o) / w_o))
         n_dof = 6 * (frames[0][0].shape[1] - len(frames[0][2]))
 
-        def run_f(frames: list[Any] = frames, parts: tuple[Any, ...] = parts) -> None:
+        def run_f(frames: list[Any] = frames, parts: Any = parts) -> None:
             for fr in frames:
                 _flexpkm_modes(fr[0], parts)
 

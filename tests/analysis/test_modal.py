@@ -347,9 +347,7 @@ def test_lean_operators_identical(seed: int, monkeypatch: pytest.MonkeyPatch) ->
 
     fe = assemble(random_frame(seed))
     lean = modal_analysis(fe, 8, **EIGSH)
-    monkeypatch.setattr(
-        modal_module, "_eigsh", functools.partial(modal_module._eigsh, lean=False)
-    )
+    monkeypatch.setattr(modal_module, "_eigsh", functools.partial(modal_module._eigsh, lean=False))
     ref = modal_analysis(fe, 8, **EIGSH)
     np.testing.assert_array_equal(lean.omega, ref.omega)
     np.testing.assert_array_equal(lean.shapes, ref.shapes)

@@ -609,7 +609,7 @@ class _BandedCholesky:
 _DPBTRS = sla.get_lapack_funcs("pbtrs", dtype=np.float64)
 
 
-class _VectorOperator(spla.LinearOperator):  # type: ignore[misc]
+class _VectorOperator(spla.LinearOperator):
     """A square operator applied to one vector at a time by ``func``, with nothing else.
 
     ARPACK's reverse communication calls the operator and the mass matrix a few hundred

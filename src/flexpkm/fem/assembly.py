@@ -354,8 +354,11 @@ def assemble(frame: Frame, *, theory: str | None = None) -> FEModel:
     _joints(frame, joint_start, constraints, K, E, groups)
     _supports(frame, constraints, K, E, groups)
 
-    T = constraints.transform()
-    Kr, Mr, Er = (reduce(T, A.tocsr(n_full)) for A in (K, M, E))
+    if frame.joints or frame.rigid_links:  # T depends on the coordinates (slave offsets)
+        T = constraints.transform()
+        Kr, Mr, Er = (reduce(T, A.tocsr(n_full)) for A in (K, M, E))
+    else:  # T depends on the fixed dofs alone: the topology's, with its patterns
+        T, Kr, Mr, Er = _reduce_fixed(frame._topology, theory, constraints, (K, M, E))
     _check_every_coordinate_moves(frame, Kr, Mr, T, n_node_dof)
 
     discrete_k, discrete_m = K.triplets(n_stack), M.triplets(n_stack)
@@ -378,6 +381,102 @@ def assemble(frame: Frame, *, theory: str | None = None) -> FEModel:
     )
 
 
+# eq=False: identity equality and hashing (fields hold numpy arrays)
+@dataclass(frozen=True, eq=False)
+class _SelectionReduction:
+    """``Tᵀ A T`` for a selection ``T`` (each column one unit entry), straight from COO
+    triplets of one sparsity pattern: the triplets whose row and column are both kept
+    are summed (in entry order, ``np.bincount``) into the CSR data of the reduced
+    pattern, then symmetrised as :func:`~flexpkm.fem.constraints.reduce` does."""
+
+    rows: Index  # the full-coordinate triplet pattern this was made for
+    cols: Index
+    keep: Index  # triplets with both row and column kept
+    target: Index  # their index in the reduced CSR data
+    indptr: Index
+    indices: Index
+    transpose: Index  # data index of the transposed entry
+    n: int
+
+    @classmethod
+    def of(cls, T: Sparse, rows: Index, cols: Index) -> _SelectionReduction | None:
+        """The reduction of triplets ``rows, cols`` by ``T``; None when ``T`` is not a
+        selection or the reduced pattern is not symmetric."""
+        Tc = sp.csc_matrix(T)
+        n_full, n = Tc.shape
+        if Tc.nnz != n or np.any(Tc.data != 1.0) or np.any(np.diff(Tc.indptr) != 1):
+            return None
+        col_of = np.full(n_full, -1, dtype=np.int64)
+        col_of[Tc.indices] = np.arange(n)
+        r, c = col_of[rows], col_of[cols]
+        keep = np.flatnonzero((r >= 0) & (c >= 0))
+        lin = r[keep] * n + c[keep]
+        uniq, target = np.unique(lin, return_inverse=True)
+        ur, uc = np.divmod(uniq, n)
+        lin_t = uc * n + ur
+        transpose = np.minimum(np.searchsorted(uniq, lin_t), max(uniq.size - 1, 0))
+        if transpose.size and np.any(uniq[transpose] != lin_t):
+            return None
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(ur, minlength=n))])
+        return cls(
+            readonly(rows.copy()),
+            readonly(cols.copy()),
+            readonly(keep),
+            readonly(target.ravel().astype(np.int64)),
+            readonly(indptr.astype(np.int64)),
+            readonly(uc.astype(np.int64)),
+            readonly(transpose.astype(np.int64)),
+            int(n),
+        )
+
+    def matches(self, t: Triplets) -> bool:
+        """Whether triplets ``t`` have the pattern this reduction was made for."""
+        return np.array_equal(t.rows, self.rows) and np.array_equal(t.cols, self.cols)
+
+    def apply(self, vals: Array) -> Sparse:
+        """``Tᵀ A T`` (CSR, symmetrised, no stored zeros) of the triplet values ``vals``."""
+        summed = np.bincount(self.target, weights=vals[self.keep], minlength=self.indices.size)
+        data = 0.5 * (summed + summed[self.transpose])
+        out = sp.csr_matrix((data, self.indices.copy(), self.indptr.copy()), shape=(self.n, self.n))
+        out.eliminate_zeros()
+        return out
+
+
+def _reduce_fixed(
+    topology: dict[Any, Any],
+    theory: str | None,
+    constraints: Constraints,
+    parts: tuple[TripletAccumulator, ...],
+) -> tuple[Sparse, ...]:
+    """``T`` and the reduced matrices of a frame whose only constraints are fixed dofs.
+
+    ``T`` then depends on the supports alone and the triplet patterns on the members,
+    rigid bodies and springs alone: both are kept in the frame's topology cache, and each
+    matrix is summed straight into its reduced pattern (:class:`_SelectionReduction`,
+    made at the topology's second frame, used while the triplet pattern is the one it was
+    made for).  The result equals
+    ``reduce(T, A.tocsr(n_full))`` to round-off in the order of summation.
+    """
+    T = topology.get(("T", theory))
+    if T is None:  # the topology's first frame: the reductions pay off from the second
+        T = constraints.transform()
+        topology[("T", theory)] = T
+        return (T, *(reduce(T, acc.tocsr(constraints.n_full)) for acc in parts))
+    out = [T]
+    for k, acc in enumerate(parts):
+        t = acc.triplets()
+        key = ("reduction", theory, k)
+        red = topology.get(key)
+        if red is None or not red.matches(t):
+            red = _SelectionReduction.of(T, t.rows, t.cols) if t.size else None
+            if red is None:
+                out.append(reduce(T, t.tocsr(constraints.n_full)))
+                continue
+            topology[key] = red
+        out.append(red.apply(t.vals))
+    return tuple(out)
+
+
 def _group_id(groups: dict[str, int], name: str) -> int:
     """Index of energy group ``name``, registered in order of first use."""
     return groups.setdefault(name, len(groups))
@@ -394,6 +493,7 @@ class _Mesh:
     references: Array  # (n_el, 3) orientation vectors
     timoshenko: NDArray[np.bool_]  # (n_el,)
     groups: tuple[str, ...]  # (n_el,)
+    topology: _MeshTopology | None = None  # what does not depend on the coordinates
 
     @property
     def n_nodes(self) -> int:
@@ -418,58 +518,106 @@ def _mesh(frame: Frame, theory: str | None) -> _Mesh:
             np.zeros(0, bool),
             (),
         )
-    ij = np.array([[frame.node_index(p) for p in e.nodes] for e in els], dtype=np.int64)
-    nsub = np.array([e.n_sub for e in els], dtype=np.int64)
-    rows: dict[tuple[int, int], list[float]] = {}
-    props = np.empty((len(els), 9))
-    for k, e in enumerate(els):
-        key = (id(e.section), id(e.material))
-        row = rows.get(key)
-        if row is None:
-            mat, sec = e.material, e.section
-            asy, asz = sec.shear_areas(mat.poisson_ratio)
-            row = [mat.youngs_modulus, mat.G, mat.density, sec.area, sec.iy, sec.iz, sec.j]
-            row += [asy, asz]
-            rows[key] = row
-        props[k] = row
-    i, j = ij[:, 0], ij[:, 1]
+    key = ("mesh", theory)
+    top = frame._topology.get(key)
+    if top is None:
+        top = _MeshTopology.of(frame, theory)
+        frame._topology[key] = top
+    i, j = top.ends[:, 0], top.ends[:, 1]
     axis = (X0[:, j] - X0[:, i]).T
     axis = axis / np.linalg.norm(axis, axis=1, keepdims=True)
     refs = default_reference(axis)
-    given = [k for k, e in enumerate(els) if e.reference is not None]
-    if given:
-        gref = np.array([np.asarray(els[k].reference, float) for k in given])
+    given = top.given
+    if given.size:
+        gref = top.given_refs
         refs[given] = gref
         bad = np.linalg.norm(np.cross(axis[given], gref), axis=1) / np.linalg.norm(gref, axis=1)
         if np.any(bad < 1e-6):
-            e = els[given[int(np.flatnonzero(bad < 1e-6)[0])]]
+            e = els[int(given[int(np.flatnonzero(bad < 1e-6)[0])])]
             raise InputError(
                 f"element {e.name or e.nodes!r}: reference vector is parallel to the member axis"
             )
     # interior nodes, member by member: member m's node s (1..n-1) at x_i + (x_j - x_i) s/n
-    n_int = nsub - 1
-    member = np.repeat(np.arange(len(els)), n_int)
-    first = np.concatenate([[0], np.cumsum(n_int)[:-1]])  # first interior node of each member
-    s_int = np.arange(member.size) - first[member] + 1
-    t = s_int / nsub[member]
-    Xi, Xj = X0[:, i[member]], X0[:, j[member]]
-    coords = np.concatenate([X0, Xi + (Xj - Xi) * t[None, :]], axis=1)
-    # sub-element s of member m joins its nodes s and s + 1 (node 0 = i, node n = j)
-    el_member = np.repeat(np.arange(len(els)), nsub)
-    el_first = np.concatenate([[0], np.cumsum(nsub)[:-1]])
-    s_el = np.arange(el_member.size) - el_first[el_member]
-    base = frame.n_nodes + first[el_member] - 1  # global index of interior node s is base + s
-    start = np.where(s_el == 0, i[el_member], base + s_el)
-    end = np.where(s_el == nsub[el_member] - 1, j[el_member], base + s_el + 1)
-    timo = np.array([(theory or e.theory) == "timoshenko" for e in els])
+    Xi, Xj = X0[:, top.interior_i], X0[:, top.interior_j]
+    coords = np.concatenate([X0, Xi + (Xj - Xi) * top.interior_t[None, :]], axis=1)
     return _Mesh(
-        coords,
-        np.stack([start, end], axis=1),
-        props[el_member],
-        refs[el_member],
-        timo[el_member],
-        tuple(e.group for e, n in zip(els, nsub.tolist(), strict=True) for _ in range(n)),
+        coords, top.pairs, top.properties, refs[top.el_member], top.timoshenko, top.groups, top
     )
+
+
+# eq=False: identity equality and hashing (fields hold numpy arrays)
+@dataclass(frozen=True, eq=False)
+class _MeshTopology:
+    """What :func:`_mesh` computes from the members alone (not from the coordinates):
+    made once per frame topology and kept in ``Frame._topology``."""
+
+    ends: Index  # (n_members, 2) end nodes
+    given: Index  # members with their own reference vector
+    given_refs: Array  # (n_given, 3)
+    interior_i: Index  # for interior node s of member m: the member's end nodes i and j
+    interior_j: Index
+    interior_t: Array  #   and its position s / n along the member
+    el_member: Index  # (n_el,) member of each sub-element
+    pairs: Index  # (n_el, 2)
+    properties: Array  # (n_el, 9)
+    timoshenko: NDArray[np.bool_]
+    groups: tuple[str, ...]
+    dofs: Index  # (n_el, 12) full-vector dofs of each sub-element
+    group_names: tuple[str, ...]  # element groups in order of first use
+    group_ids: Index  # (n_el,) index of each sub-element's group in group_names
+
+    @classmethod
+    def of(cls, frame: Frame, theory: str | None) -> _MeshTopology:
+        els = frame.elements
+        ij = frame._member_ends
+        nsub = np.array([e.n_sub for e in els], dtype=np.int64)
+        rows: dict[tuple[int, int], list[float]] = {}
+        props = np.empty((len(els), 9))
+        for k, e in enumerate(els):
+            key = (id(e.section), id(e.material))
+            row = rows.get(key)
+            if row is None:
+                mat, sec = e.material, e.section
+                asy, asz = sec.shear_areas(mat.poisson_ratio)
+                row = [mat.youngs_modulus, mat.G, mat.density, sec.area, sec.iy, sec.iz, sec.j]
+                row += [asy, asz]
+                rows[key] = row
+            props[k] = row
+        i, j = ij[:, 0], ij[:, 1]
+        given = np.array([k for k, e in enumerate(els) if e.reference is not None], np.int64)
+        gref = np.array([np.asarray(els[k].reference, float) for k in given]).reshape(-1, 3)
+        n_int = nsub - 1
+        member = np.repeat(np.arange(len(els)), n_int)
+        first = np.concatenate([[0], np.cumsum(n_int)[:-1]])  # first interior node of each
+        s_int = np.arange(member.size) - first[member] + 1
+        # sub-element s of member m joins its nodes s and s + 1 (node 0 = i, node n = j)
+        el_member = np.repeat(np.arange(len(els)), nsub)
+        el_first = np.concatenate([[0], np.cumsum(nsub)[:-1]])
+        s_el = np.arange(el_member.size) - el_first[el_member]
+        base = frame.n_nodes + first[el_member] - 1  # global index of interior node s: base + s
+        start = np.where(s_el == 0, i[el_member], base + s_el)
+        end = np.where(s_el == nsub[el_member] - 1, j[el_member], base + s_el + 1)
+        timo = np.array([(theory or e.theory) == "timoshenko" for e in els])
+        pairs = np.stack([start, end], axis=1)
+        groups = tuple(e.group for e, n in zip(els, nsub.tolist(), strict=True) for _ in range(n))
+        names = tuple(dict.fromkeys(groups))
+        ids = {name: k for k, name in enumerate(names)}
+        return cls(
+            ends=readonly(ij),
+            given=readonly(given),
+            given_refs=readonly(gref),
+            interior_i=readonly(i[member]),
+            interior_j=readonly(j[member]),
+            interior_t=readonly(s_int / nsub[member]),
+            el_member=readonly(el_member),
+            pairs=readonly(pairs),
+            properties=readonly(props[el_member]),
+            timoshenko=readonly(timo[el_member]),
+            groups=groups,
+            dofs=readonly((6 * pairs[:, :, None] + np.arange(6)[None, None, :]).reshape(-1, 12)),
+            group_names=names,
+            group_ids=readonly(np.array([ids[g] for g in groups], dtype=np.int64)),
+        )
 
 
 def _element_stack(mesh: _Mesh, groups: dict[str, int]) -> ElementStack | None:
@@ -483,14 +631,28 @@ def _element_stack(mesh: _Mesh, groups: dict[str, int]) -> ElementStack | None:
     R = rotation_matrices((ax / L).T, mesh.references)
     pr = mesh.properties
     Kl, Ml = element_matrices(L, *(pr[:, c] for c in range(9)), timoshenko=mesh.timoshenko)
-    dofs = (6 * P[:, :, None] + np.arange(6)[None, None, :]).reshape(-1, 12)
-    g = np.array([_group_id(groups, s) for s in mesh.groups], dtype=np.int64)
+    dofs, g = _stack_indices(mesh, groups)
     return ElementStack(
         dofs=readonly(dofs),
         K=readonly(transform_to_global(Kl, R)),
         M=readonly(transform_to_global(Ml, R)),
         group=readonly(g),
     )
+
+
+def _stack_indices(mesh: _Mesh, groups: dict[str, int]) -> tuple[Index, Index]:
+    """Dofs ``(n_el, 12)`` and group ids of the sub-elements (registering the groups in
+    order of first use), from the mesh topology when the groups start empty (as in
+    :func:`assemble`, where the elements come first)."""
+    top = mesh.topology
+    if top is not None and not groups:
+        for name in top.group_names:
+            _group_id(groups, name)
+        return top.dofs, top.group_ids
+    P = mesh.pairs
+    dofs = (6 * P[:, :, None] + np.arange(6)[None, None, :]).reshape(-1, 12)
+    g = np.array([_group_id(groups, s) for s in mesh.groups], dtype=np.int64)
+    return readonly(dofs), readonly(g)
 
 
 def _rigid_bodies(frame: Frame, M: TripletAccumulator, groups: dict[str, int]) -> None:
@@ -500,6 +662,14 @@ def _rigid_bodies(frame: Frame, M: TripletAccumulator, groups: dict[str, int]) -
     """
     if not frame.point_masses:
         return
+    cached = frame._topology.get("rigid_bodies")
+    if cached is not None:  # the masses do not move with the nodes: the topology's blocks
+        dofs, blocks, names, group = cached
+        for name in names:
+            _group_id(groups, name)
+        if all(groups[name] == k for name, k in names.items()):
+            M.add_blocks(dofs, dofs, blocks, group)
+            return
     pms = frame.point_masses
     n = len(pms)
     m = np.array([pm.mass for pm in pms], dtype=float)[:, None, None]
@@ -515,6 +685,8 @@ def _rigid_bodies(frame: Frame, M: TripletAccumulator, groups: dict[str, int]) -
     dofs = 6 * nodes[:, None] + np.arange(6)[None, :]
     group = np.array([_group_id(groups, pm.group) for pm in pms], dtype=np.int64)
     M.add_blocks(dofs, dofs, blocks, group)
+    names = {pm.group: groups[pm.group] for pm in pms}
+    frame._topology["rigid_bodies"] = (readonly(dofs), readonly(blocks), names, readonly(group))
 
 
 def _joints(

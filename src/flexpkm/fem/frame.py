@@ -16,7 +16,7 @@ ch. 6.2 (joint compliance as future work: joints here carry optional stiffness/d
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -375,6 +375,13 @@ class Frame:
     zeta: float | tuple[float, ...] = 0.02
     name: str = ""
     _index: dict[str, int] = field(default_factory=dict, init=False, repr=False, compare=False)
+    #: (n_elements, 2) node indices of the members' ends (resolved once, validated).
+    _member_ends: NDArray[np.int64] = field(
+        default_factory=lambda: np.zeros((0, 2), np.int64), init=False, repr=False, compare=False
+    )
+    #: What :func:`~flexpkm.fem.assemble` may reuse between frames of one topology
+    #: (shared by the frames :meth:`with_nodes` derives; a new one per validated frame).
+    _topology: dict[Any, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         nodes = check_array("nodes", self.nodes, ndim=2)
@@ -403,15 +410,15 @@ class Frame:
         ):
             object.__setattr__(self, attr, _tuple_of(attr, getattr(self, attr), cls))
         # node references
-        for e in self.elements:
-            i, j = (self.node_index(p, f"element {e.name or e.nodes!r}") for p in e.nodes)
-            length = float(np.linalg.norm(nodes[:, j] - nodes[:, i]))
-            scale = max(1.0, float(np.abs(nodes).max()))
-            if length <= 1e-12 * scale:
-                raise InputError(
-                    f"element {e.name or e.nodes!r} has zero length (nodes {e.nodes[0]!r} and "
-                    f"{e.nodes[1]!r} coincide)"
-                )
+        ends = np.array(
+            [
+                [self.node_index(p, f"element {e.name or e.nodes!r}") for p in e.nodes]
+                for e in self.elements
+            ],
+            dtype=np.int64,
+        ).reshape(-1, 2)
+        object.__setattr__(self, "_member_ends", readonly(ends))
+        self._check_member_lengths(nodes)
         for p in self.point_masses:
             self.node_index(p.node, p.name or "point mass")
         slaves: dict[int, str] = {}
@@ -439,6 +446,57 @@ class Frame:
             if zz.size == 0 or np.any(zz >= 1.0):
                 raise InputError("zeta must be a non-empty list of ratios in [0, 1)")
             object.__setattr__(self, "zeta", tuple(float(v) for v in zz))
+
+    def _check_member_lengths(self, nodes: NDArray[Any]) -> None:
+        """InputError naming the first member whose end nodes coincide at ``nodes``."""
+        ends = self._member_ends
+        if not ends.size:
+            return
+        length = np.linalg.norm(nodes[:, ends[:, 1]] - nodes[:, ends[:, 0]], axis=0)
+        scale = max(1.0, float(np.abs(nodes).max()))
+        short = np.flatnonzero(length <= 1e-12 * scale)
+        if short.size:
+            e = self.elements[int(short[0])]
+            raise InputError(
+                f"element {e.name or e.nodes!r} has zero length (nodes {e.nodes[0]!r} and "
+                f"{e.nodes[1]!r} coincide)"
+            )
+
+    def with_nodes(self, nodes: ArrayLike) -> Frame:
+        """The same frame with its nodes at ``nodes`` (another configuration).
+
+        Everything but the coordinates is this frame's (already validated): only the
+        new coordinates are checked (shape, finite, no member of zero length).  The new
+        frame shares this one's topology cache, so :func:`~flexpkm.fem.assemble` reuses
+        the mesh indices, the element dofs and, for frames without joints and rigid
+        links, the constraint transform and the sparsity pattern of the reduced matrices
+        (the result equals a fresh assembly to round-off; tests/fem/test_reuse.py).
+
+        Parameters
+        ----------
+        nodes : array_like (3, n_nodes)
+            New node coordinates [m], in the order of :attr:`nodes`.
+
+        Returns
+        -------
+        Frame
+
+        Raises
+        ------
+        InputError
+            For another shape, non-finite values or a member of zero length.
+
+        References
+        ----------
+        Thesis ch. 3.3 (one machine FE model evaluated over many configurations).
+        """
+        x = check_array("nodes", nodes, shape=self.nodes.shape)
+        new = object.__new__(Frame)
+        for f in fields(self):
+            object.__setattr__(new, f.name, getattr(self, f.name))
+        object.__setattr__(new, "nodes", x)
+        new._check_member_lengths(x)
+        return new
 
     @staticmethod
     def _claim(slaves: dict[int, str], master: int, slave: int, label: str) -> None:

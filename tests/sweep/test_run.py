@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -158,3 +159,17 @@ def test_serial_pool_and_dask_give_the_same_dataset(tmp_path: Path) -> None:
     assert_same_results(results["pool"], results["serial"])
     assert_same_results(results["dask"], results["serial"])
     json.dumps(results["serial"].attrs)  # the provenance is plain JSON
+
+
+def test_pool_workers_start_with_single_threaded_blas(monkeypatch: pytest.MonkeyPatch) -> None:
+    """While the pool starts its workers, the BLAS/OpenMP thread counts are 1 unless the
+    user set them (the workers read them at import); the driver's environment is restored."""
+    from flexpkm.sweep import engines
+
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")
+    with engines._worker_environment():
+        assert os.environ["OPENBLAS_NUM_THREADS"] == "1"
+        assert os.environ["OMP_NUM_THREADS"] == "3"  # the user's choice stands
+    assert "OPENBLAS_NUM_THREADS" not in os.environ
+    assert os.environ["OMP_NUM_THREADS"] == "3"

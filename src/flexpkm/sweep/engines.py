@@ -31,7 +31,8 @@ from __future__ import annotations
 import abc
 import logging
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -100,6 +101,26 @@ _PRELOAD = (
 )
 
 
+#: Thread counts of the BLAS/OpenMP libraries in a pool worker: one, as Dask's nanny sets
+#: for its workers (``distributed.nanny.pre-spawn-environ``).  Each point's algebra is
+#: small; threaded BLAS in every worker only oversubscribes the cores.
+_WORKER_THREADS_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+@contextmanager
+def _worker_environment() -> Iterator[None]:
+    """Set :data:`_WORKER_THREADS_ENV` (where the user has not set the variable) while the
+    pool starts its forkserver and workers, which read it when they import numpy; restore
+    the driver's environment afterwards (its own BLAS has long been initialised)."""
+    added = [k for k in _WORKER_THREADS_ENV if k not in os.environ]
+    os.environ.update({k: _WORKER_THREADS_ENV[k] for k in added})
+    try:
+        yield
+    finally:
+        for k in added:
+            os.environ.pop(k, None)
+
+
 def _pool_init(spec: SweepSpec) -> None:
     import importlib
 
@@ -144,9 +165,7 @@ class ProcessPool(Engine):
 
     def run(self, spec: SweepSpec, blocks: Sequence[Block], on_done: OnDone) -> None:
         """Compute the blocks in worker processes; restart the pool when a worker dies."""
-        import concurrent.futures as cf
         import multiprocessing as mp
-        from concurrent.futures.process import BrokenProcessPool
 
         ctx: Any
         if "forkserver" in mp.get_all_start_methods():
@@ -159,6 +178,22 @@ class ProcessPool(Engine):
         n = self.workers or _default_workers()
         todo = dict(enumerate(blocks))
         attempts = dict.fromkeys(todo, 0)
+        with _worker_environment():
+            self._run(spec, blocks, on_done, ctx, n, todo, attempts)
+
+    def _run(
+        self,
+        spec: SweepSpec,
+        blocks: Sequence[Block],
+        on_done: OnDone,
+        ctx: Any,
+        n: int,
+        todo: dict[int, Block],
+        attempts: dict[int, int],
+    ) -> None:
+        import concurrent.futures as cf
+        from concurrent.futures.process import BrokenProcessPool
+
         while todo:
             ex = cf.ProcessPoolExecutor(
                 max_workers=min(n, len(todo)),

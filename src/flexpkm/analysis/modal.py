@@ -312,7 +312,7 @@ def modal_analysis(
     check: bool = True,
     rigid_tol: float = 1e-11,
     sturm: str = "auto",
-    dense_below: int = 300,
+    dense_below: int = 200,
     tol: float = 0.0,
     discrete_damping: bool = True,
     complete_clusters: bool = True,
@@ -343,7 +343,11 @@ def modal_analysis(
         ``"dense"``.
     dense_below : int
         Models with at most this many dofs are solved by dense shift-invert (every
-        eigenvalue, exact and fast for small models); larger ones by Lanczos.
+        eigenvalue, exact and fast for small models); larger ones by Lanczos.  The
+        default is the measured crossover on a 2-core machine with one BLAS thread: at
+        ~200 dofs both take the same time (prototype III, 198 dofs: ~7 ms for 30 modes),
+        at 234-306 dofs Lanczos takes 0.4-0.9 of the dense time (``make bench``,
+        bench_fem's crossover line).
     tol : float
         ``eigsh`` convergence tolerance (0: machine precision).
     discrete_damping : bool
@@ -384,7 +388,7 @@ def modal_analysis(
 
     dense = n <= dense_below
     if dense:
-        n_rigid_s = sturm_count(K, M, lam_rigid, method=sturm_method)
+        n_rigid_s = _rigid_count_dense(K, M, lam_rigid, sturm_method)
         hi = min(n, n_rigid_s + n_req + 4)  # extra pairs for the gap check and clusters
         lam_all, vec_all = _dense_shift_invert(K, M, -1e-4 * lam_scale, hi)
         n_rigid = int(np.count_nonzero(lam_all < lam_rigid))
@@ -492,6 +496,21 @@ def modal_analysis(
         fe=fe,
         zeta_discrete=readonly(z_disc),
     )
+
+
+def _rigid_count_dense(K: Any, M: Any, lam_rigid: float, sturm_method: str) -> int:
+    """Eigenvalues below ``lam_rigid`` of a small pencil: 0 when the dense Cholesky of
+    ``K - lam_rigid M`` exists (positive definite: no eigenvalue at or below it, by
+    Sylvester's law of inertia, as the banded Cholesky of the Lanczos path proves), else
+    the LDLᵀ count of :func:`sturm_count` (``sturm="dense"`` always counts)."""
+    if sturm_method != "dense":
+        try:
+            sla.cholesky(K.toarray() - lam_rigid * M.toarray(), lower=True, check_finite=False)
+        except sla.LinAlgError:
+            pass
+        else:
+            return 0
+    return sturm_count(K, M, lam_rigid, method=sturm_method)
 
 
 def _dense_shift_invert(K: Any, M: Any, sigma: float, k: int) -> tuple[Array, Array]:

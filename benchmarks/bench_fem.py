@@ -23,7 +23,9 @@ members need a density > 0: 1e-6 kg/m^3 adds ~1e-10 of the nodal masses).  Goal 
 
 from __future__ import annotations
 
+import os
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -184,11 +186,24 @@ def opensees_comparison() -> bool | None:
             for fr in frames:
                 _opensees_modes(ops, *fr)
 
+        def build_fresh(frames: list[Any] = frames, parts: Any = parts) -> None:
+            for fr in frames:  # a new Frame (validated) and nothing reused
+                assemble(replace(parts, nodes=fr[0]))
+
+        def build_reused(frames: list[Any] = frames, parts: Any = parts) -> None:
+            for fr in frames:
+                assemble(parts.with_nodes(fr[0]))
+
         repeat = 3 if n_dof < 2000 else 1
+        load = os.getloadavg()[0]
         t_f = best_time(run_f, repeat=repeat) / len(shifts)
         t_o = best_time(run_o, repeat=repeat) / len(shifts)
+        t_fresh = best_time(build_fresh, repeat=repeat) / len(shifts)
+        t_reuse = best_time(build_reused, repeat=repeat) / len(shifts)
         ok &= report(
-            f"{n_dof} dof frame, build + {N_MODES} modes per configuration (freq. diff. {err:.0e})",
+            f"{n_dof} dof frame, build + {N_MODES} modes per configuration (freq. diff. "
+            f"{err:.0e}; build {t_reuse * 1e3:.1f} ms reusing the topology, "
+            f"{t_fresh * 1e3:.1f} ms fresh; load average {load:.1f})",
             t_f,
             t_o,
             "OpenSeesPy",
@@ -240,6 +255,14 @@ def main() -> bool:
     t_modal = best_time(lambda: modal_analysis(fe, N_MODES), repeat=7)
     t_eig = best_time(lambda: sla.eigh(K, M), repeat=7)
     report("modal_analysis alone (20 modes, Sturm-checked)", t_modal, t_eig, "dense eigh")
+    # the dense/Lanczos crossover that sets modal_analysis's dense_below (200 dofs)
+    t_lanczos = best_time(lambda: modal_analysis(fe, N_MODES, dense_below=0), repeat=7)
+    report(
+        f"crossover at {fe.n_dof} dofs: modal_analysis's dense path",
+        t_modal,
+        t_lanczos,
+        "its Lanczos path",
+    )
     # a configuration sweep re-assembles the same topology many times: the assembly
     # (mesh, element stack, joints, constraint transform, reduction) on its own, with the
     # dense eigen-solution of the same pencil as the yardstick of the same run

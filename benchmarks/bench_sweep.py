@@ -28,10 +28,12 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
+# before numpy is imported, so that the serial engine runs with one BLAS thread like the
+# workers (the pool and Dask set it for their workers themselves)
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np
 
 from flexpkm.models import load_model
 from flexpkm.sweep import (
@@ -110,14 +112,15 @@ def main() -> bool:
     ok = True
     try:
         t_point = _point_time(spec)
+        load0 = os.getloadavg()[0]
         head = run_sweep(spec, tmp / "all.zarr", engine=ProcessPool(workers=WORKERS))
         good = head.seconds <= GOAL_S
         ok &= good
         print(
             f"   prototype III, {spec.n_points} configurations ({' x '.join(spec.dims)}), "
             f"30 modes + 3x3 FRF at 1000 frequencies each, one point alone ~"
-            f"{t_point * 1e3:.0f} ms; {os.cpu_count()} CPUs shared with other jobs (load "
-            f"average {os.getloadavg()[0]:.1f})\n"
+            f"{t_point * 1e3:.0f} ms; {os.cpu_count()} CPUs shared with other jobs (1-min "
+            f"load average {load0:.1f} before, {os.getloadavg()[0]:.1f} after)\n"
             f"   pool ({WORKERS} workers): {head.points} points in {head.seconds:.1f} s = "
             f"{head.points / head.seconds:.1f} points/s ({head.infeasible} infeasible)  "
             f"[goal < {GOAL_S:g} s: {'ok' if good else 'MISSED'}]",
@@ -162,7 +165,7 @@ def main() -> bool:
             print(
                 f"   {label}, {WORKERS} workers / serial: median {med:.2f}x over {ROUNDS} "
                 f"rounds ({', '.join(f'{v:.2f}' for v in ratios[name])}); {eff:.0%} of what "
-                f"{WORKERS} plain processes got; overhead "
+                f"{WORKERS} plain processes got (load average {os.getloadavg()[0]:.1f}); overhead "
                 f"{float(np.median(overheads[name])) * 1e3:+.1f} ms/point  "
                 f"[goal >= {GOAL_RATIO}x: {'ok' if good else 'MISSED'}]",
                 flush=True,

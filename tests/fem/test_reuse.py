@@ -95,3 +95,25 @@ def test_with_nodes_validates_the_coordinates() -> None:
     bad[:, j] = bad[:, i]
     with pytest.raises(InputError, match="zero length"):
         base.with_nodes(bad)
+
+
+@pytest.mark.parametrize("seed", [2, 9])
+def test_sturm_count_in_a_kept_ordering_equals_a_fresh_count(seed: int) -> None:
+    """The Sturm count of a later configuration, factorised in the ordering kept from the
+    first, equals the count without it and the dense LDLᵀ count, at shifts between
+    consecutive eigenvalues (reference: the dense spectrum)."""
+    import scipy.linalg as sla
+
+    from flexpkm.analysis.modal import sturm_count
+
+    base = random_frame(seed, n_nodes=8, joints=False)
+    kept: dict[object, object] = {}
+    for k in range(3):
+        fe = assemble(base.with_nodes(_moved(base, 200 + k)))
+        lam = sla.eigh(fe.K.toarray(), fe.M.toarray(), eigvals_only=True)
+        for j in (0, 3, 7, 12):
+            shift = 0.5 * (lam[j] + lam[j + 1])
+            counted = sturm_count(fe.K, fe.M, shift, orderings=kept)
+            assert counted == sturm_count(fe.K, fe.M, shift) == j + 1
+            assert counted == sturm_count(fe.K, fe.M, shift, method="dense")
+        assert "sturm_ordering" in kept

@@ -62,7 +62,12 @@ def _lambda_scale(fe: FEModel) -> float:
 
 
 def sturm_count(
-    K: sp.spmatrix | Array, M: sp.spmatrix | Array, shift: float, *, method: str = "auto"
+    K: sp.spmatrix | Array,
+    M: sp.spmatrix | Array,
+    shift: float,
+    *,
+    method: str = "auto",
+    orderings: dict[Any, Any] | None = None,
 ) -> int:
     """Number of eigenvalues of ``K x = lam M x`` below ``shift`` (``lam`` in [rad^2/s^2]).
 
@@ -72,26 +77,22 @@ def sturm_count(
     (Bunch-Kaufman) and counts negative eigenvalues of the block-diagonal factor.
     ``auto`` tries sparse and falls back to dense when the ordering was not symmetric.
 
+    ``orderings`` (optional, e.g. a frame topology's cache) keeps the minimum-degree
+    ordering of the sparsity pattern: a later count of a matrix with the same pattern
+    (another configuration, another shift) factorises in that order instead of
+    computing it again.  The inertia does not depend on the symmetric ordering
+    (Sylvester's law); when that factorisation fails the count is made afresh.
+
     References
     ----------
     Bathe (1996), section 11.4.3; J. R. Bunch, L. Kaufman, Math. Comp. 31 (1977) 163-179.
     """
-    A = sp.csc_matrix(K) - shift * sp.csc_matrix(M)
+    A = (sp.csc_matrix(K) - shift * sp.csc_matrix(M)).tocsc()
     n = A.shape[0]
     if method in ("auto", "sparse"):
-        try:
-            lu = spla.splu(
-                A.tocsc(),
-                permc_spec="MMD_AT_PLUS_A",
-                diag_pivot_thresh=0.0,
-                options={"SymmetricMode": True},
-            )
-            if np.array_equal(lu.perm_r, lu.perm_c):
-                d = lu.U.diagonal()
-                if np.all(np.isfinite(d)) and np.all(d != 0):
-                    return int(np.count_nonzero(d < 0))
-        except RuntimeError:
-            pass
+        count = _sparse_inertia(A, orderings)
+        if count is not None:
+            return count
         if method == "sparse":
             raise ConvergenceError(
                 "sparse LDL^T inertia failed (zero pivot or row pivoting); use method='dense'"
@@ -100,6 +101,45 @@ def sturm_count(
         raise ConvergenceError(f"dense Sturm count refused for {n} dofs (> 6000)")
     _, D, _ = sla.ldl(A.toarray(), lower=True, hermitian=True)
     return int(np.count_nonzero(np.linalg.eigvalsh(D) < 0))
+
+
+def _negative_pivots(A: Any, permc_spec: str) -> tuple[int, NDArray[np.intp]] | None:
+    """Negative LDLᵀ pivots of SuperLU with diagonal pivoting and the symmetric order it
+    factorised in (``A[p][:, p]`` in natural order), or None (row pivoting or a zero
+    pivot)."""
+    try:
+        lu = spla.splu(
+            A, permc_spec=permc_spec, diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+        )
+    except RuntimeError:
+        return None
+    if not np.array_equal(lu.perm_r, lu.perm_c):
+        return None
+    d = lu.U.diagonal()
+    if not (np.all(np.isfinite(d)) and np.all(d != 0)):
+        return None
+    return int(np.count_nonzero(d < 0)), np.argsort(lu.perm_c)
+
+
+def _sparse_inertia(A: Any, orderings: dict[Any, Any] | None) -> int | None:
+    """The sparse Sturm count of CSC ``A``, in the kept ordering of its pattern if any."""
+    key = "sturm_ordering"
+    kept = None if orderings is None else orderings.get(key)
+    if (
+        kept is not None
+        and np.array_equal(kept[0], A.indptr)
+        and np.array_equal(kept[1], A.indices)
+    ):
+        p = kept[2]
+        reused = _negative_pivots(sp.csc_matrix(A[p][:, p]), "NATURAL")
+        if reused is not None:
+            return reused[0]
+    fresh = _negative_pivots(A, "MMD_AT_PLUS_A")
+    if fresh is None:
+        return None
+    if orderings is not None:
+        orderings[key] = (A.indptr.copy(), A.indices.copy(), fresh[1])
+    return fresh[0]
 
 
 def mac(phi_a: ArrayLike, phi_b: ArrayLike, weight: Any = None) -> Array:
@@ -385,6 +425,9 @@ def modal_analysis(
     n = fe.n_dof
     lam_scale = _lambda_scale(fe)
     lam_rigid = rigid_tol * lam_scale
+    # the Sturm counts' orderings are kept with the frame's topology (Frame.with_nodes
+    # shares it between configurations: the same pattern, ordered once)
+    orderings: dict[Any, Any] = fe.frame._topology
 
     dense = n <= dense_below
     if dense:
@@ -404,7 +447,7 @@ def modal_analysis(
         if check:
             if k < lam_all.size and lam_all[k] - lam_all[k - 1] > 1e-6 * abs(lam_all[k]):
                 shift = 0.5 * (lam_all[k - 1] + lam_all[k])
-                count = sturm_count(K, M, shift, method=sturm_method)
+                count = sturm_count(K, M, shift, method=sturm_method, orderings=orderings)
                 if count != k:
                     raise RootCountError(
                         f"modal_analysis: eigh found {k} eigenvalues below {shift:.6g} "
@@ -456,6 +499,7 @@ def modal_analysis(
                 sturm_method,
                 bool(complete_clusters),
                 shifted,
+                orderings,
             )
     lam = np.asarray(lam, float)
     vec = np.asarray(vec, float)
@@ -552,8 +596,10 @@ def _solve_checked(
     sturm_method: str,
     complete: bool = True,
     shifted: Any = None,
+    orderings: dict[Any, Any] | None = None,
 ) -> tuple[Array, Array, bool]:
-    """``k`` lowest eigenpairs by shift-invert Lanczos, verified by a Sturm count.
+    """``k`` lowest eigenpairs by shift-invert Lanczos, verified by a Sturm count
+    (``orderings``: see :func:`sturm_count`).
 
     A few extra pairs are computed so that the check shift can sit in a gap of the
     spectrum at or above the k-th eigenvalue (repeated eigenvalues of symmetric machines
@@ -573,7 +619,7 @@ def _solve_checked(
             lo, hi = lam[j], lam[j + 1]
             if hi - lo > _CLUSTER_RTOL * max(abs(hi), 1e-300):
                 shift = 0.5 * (lo + hi)
-                count = sturm_count(K, M, shift, method=sturm_method)
+                count = sturm_count(K, M, shift, method=sturm_method, orderings=orderings)
                 if count == j + 1:
                     return lam[:end], vec[:, :end], True
                 break

@@ -62,7 +62,12 @@ def _lambda_scale(fe: FEModel) -> float:
 
 
 def sturm_count(
-    K: sp.spmatrix | Array, M: sp.spmatrix | Array, shift: float, *, method: str = "auto"
+    K: sp.spmatrix | Array,
+    M: sp.spmatrix | Array,
+    shift: float,
+    *,
+    method: str = "auto",
+    orderings: dict[Any, Any] | None = None,
 ) -> int:
     """Number of eigenvalues of ``K x = lam M x`` below ``shift`` (``lam`` in [rad^2/s^2]).
 
@@ -72,26 +77,22 @@ def sturm_count(
     (Bunch-Kaufman) and counts negative eigenvalues of the block-diagonal factor.
     ``auto`` tries sparse and falls back to dense when the ordering was not symmetric.
 
+    ``orderings`` (optional, e.g. a frame topology's cache) keeps the minimum-degree
+    ordering of the sparsity pattern: a later count of a matrix with the same pattern
+    (another configuration, another shift) factorises in that order instead of
+    computing it again.  The inertia does not depend on the symmetric ordering
+    (Sylvester's law); when that factorisation fails the count is made afresh.
+
     References
     ----------
     Bathe (1996), section 11.4.3; J. R. Bunch, L. Kaufman, Math. Comp. 31 (1977) 163-179.
     """
-    A = sp.csc_matrix(K) - shift * sp.csc_matrix(M)
+    A = (sp.csc_matrix(K) - shift * sp.csc_matrix(M)).tocsc()
     n = A.shape[0]
     if method in ("auto", "sparse"):
-        try:
-            lu = spla.splu(
-                A.tocsc(),
-                permc_spec="MMD_AT_PLUS_A",
-                diag_pivot_thresh=0.0,
-                options={"SymmetricMode": True},
-            )
-            if np.array_equal(lu.perm_r, lu.perm_c):
-                d = lu.U.diagonal()
-                if np.all(np.isfinite(d)) and np.all(d != 0):
-                    return int(np.count_nonzero(d < 0))
-        except RuntimeError:
-            pass
+        count = _sparse_inertia(A, orderings)
+        if count is not None:
+            return count
         if method == "sparse":
             raise ConvergenceError(
                 "sparse LDL^T inertia failed (zero pivot or row pivoting); use method='dense'"
@@ -100,6 +101,45 @@ def sturm_count(
         raise ConvergenceError(f"dense Sturm count refused for {n} dofs (> 6000)")
     _, D, _ = sla.ldl(A.toarray(), lower=True, hermitian=True)
     return int(np.count_nonzero(np.linalg.eigvalsh(D) < 0))
+
+
+def _negative_pivots(A: Any, permc_spec: str) -> tuple[int, NDArray[np.intp]] | None:
+    """Negative LDLᵀ pivots of SuperLU with diagonal pivoting and the symmetric order it
+    factorised in (``A[p][:, p]`` in natural order), or None (row pivoting or a zero
+    pivot)."""
+    try:
+        lu = spla.splu(
+            A, permc_spec=permc_spec, diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+        )
+    except RuntimeError:
+        return None
+    if not np.array_equal(lu.perm_r, lu.perm_c):
+        return None
+    d = lu.U.diagonal()
+    if not (np.all(np.isfinite(d)) and np.all(d != 0)):
+        return None
+    return int(np.count_nonzero(d < 0)), np.argsort(lu.perm_c)
+
+
+def _sparse_inertia(A: Any, orderings: dict[Any, Any] | None) -> int | None:
+    """The sparse Sturm count of CSC ``A``, in the kept ordering of its pattern if any."""
+    key = "sturm_ordering"
+    kept = None if orderings is None else orderings.get(key)
+    if (
+        kept is not None
+        and np.array_equal(kept[0], A.indptr)
+        and np.array_equal(kept[1], A.indices)
+    ):
+        p = kept[2]
+        reused = _negative_pivots(sp.csc_matrix(A[p][:, p]), "NATURAL")
+        if reused is not None:
+            return reused[0]
+    fresh = _negative_pivots(A, "MMD_AT_PLUS_A")
+    if fresh is None:
+        return None
+    if orderings is not None:
+        orderings[key] = (A.indptr.copy(), A.indices.copy(), fresh[1])
+    return fresh[0]
 
 
 def mac(phi_a: ArrayLike, phi_b: ArrayLike, weight: Any = None) -> Array:
@@ -312,7 +352,7 @@ def modal_analysis(
     check: bool = True,
     rigid_tol: float = 1e-11,
     sturm: str = "auto",
-    dense_below: int = 300,
+    dense_below: int = 200,
     tol: float = 0.0,
     discrete_damping: bool = True,
     complete_clusters: bool = True,
@@ -343,7 +383,11 @@ def modal_analysis(
         ``"dense"``.
     dense_below : int
         Models with at most this many dofs are solved by dense shift-invert (every
-        eigenvalue, exact and fast for small models); larger ones by Lanczos.
+        eigenvalue, exact and fast for small models); larger ones by Lanczos.  The
+        default is the measured crossover on a 2-core machine with one BLAS thread: at
+        ~200 dofs both take the same time (prototype III, 198 dofs: ~7 ms for 30 modes),
+        at 234-306 dofs Lanczos takes 0.4-0.9 of the dense time (``make bench``,
+        bench_fem's crossover line).
     tol : float
         ``eigsh`` convergence tolerance (0: machine precision).
     discrete_damping : bool
@@ -381,10 +425,13 @@ def modal_analysis(
     n = fe.n_dof
     lam_scale = _lambda_scale(fe)
     lam_rigid = rigid_tol * lam_scale
+    # the Sturm counts' orderings are kept with the frame's topology (Frame.with_nodes
+    # shares it between configurations: the same pattern, ordered once)
+    orderings: dict[Any, Any] = fe.frame._topology
 
     dense = n <= dense_below
     if dense:
-        n_rigid_s = sturm_count(K, M, lam_rigid, method=sturm_method)
+        n_rigid_s = _rigid_count_dense(K, M, lam_rigid, sturm_method)
         hi = min(n, n_rigid_s + n_req + 4)  # extra pairs for the gap check and clusters
         lam_all, vec_all = _dense_shift_invert(K, M, -1e-4 * lam_scale, hi)
         n_rigid = int(np.count_nonzero(lam_all < lam_rigid))
@@ -400,7 +447,7 @@ def modal_analysis(
         if check:
             if k < lam_all.size and lam_all[k] - lam_all[k - 1] > 1e-6 * abs(lam_all[k]):
                 shift = 0.5 * (lam_all[k - 1] + lam_all[k])
-                count = sturm_count(K, M, shift, method=sturm_method)
+                count = sturm_count(K, M, shift, method=sturm_method, orderings=orderings)
                 if count != k:
                     raise RootCountError(
                         f"modal_analysis: eigh found {k} eigenvalues below {shift:.6g} "
@@ -452,6 +499,7 @@ def modal_analysis(
                 sturm_method,
                 bool(complete_clusters),
                 shifted,
+                orderings,
             )
     lam = np.asarray(lam, float)
     vec = np.asarray(vec, float)
@@ -494,6 +542,21 @@ def modal_analysis(
     )
 
 
+def _rigid_count_dense(K: Any, M: Any, lam_rigid: float, sturm_method: str) -> int:
+    """Eigenvalues below ``lam_rigid`` of a small pencil: 0 when the dense Cholesky of
+    ``K - lam_rigid M`` exists (positive definite: no eigenvalue at or below it, by
+    Sylvester's law of inertia, as the banded Cholesky of the Lanczos path proves), else
+    the LDLᵀ count of :func:`sturm_count` (``sturm="dense"`` always counts)."""
+    if sturm_method != "dense":
+        try:
+            sla.cholesky(K.toarray() - lam_rigid * M.toarray(), lower=True, check_finite=False)
+        except sla.LinAlgError:
+            pass
+        else:
+            return 0
+    return sturm_count(K, M, lam_rigid, method=sturm_method)
+
+
 def _dense_shift_invert(K: Any, M: Any, sigma: float, k: int) -> tuple[Array, Array]:
     """Lowest ``k`` eigenpairs of a small pencil by dense shift-invert.
 
@@ -533,8 +596,10 @@ def _solve_checked(
     sturm_method: str,
     complete: bool = True,
     shifted: Any = None,
+    orderings: dict[Any, Any] | None = None,
 ) -> tuple[Array, Array, bool]:
-    """``k`` lowest eigenpairs by shift-invert Lanczos, verified by a Sturm count.
+    """``k`` lowest eigenpairs by shift-invert Lanczos, verified by a Sturm count
+    (``orderings``: see :func:`sturm_count`).
 
     A few extra pairs are computed so that the check shift can sit in a gap of the
     spectrum at or above the k-th eigenvalue (repeated eigenvalues of symmetric machines
@@ -554,7 +619,7 @@ def _solve_checked(
             lo, hi = lam[j], lam[j + 1]
             if hi - lo > _CLUSTER_RTOL * max(abs(hi), 1e-300):
                 shift = 0.5 * (lo + hi)
-                count = sturm_count(K, M, shift, method=sturm_method)
+                count = sturm_count(K, M, shift, method=sturm_method, orderings=orderings)
                 if count == j + 1:
                     return lam[:end], vec[:, :end], True
                 break
@@ -591,6 +656,69 @@ class _BandedCholesky:
         x = sla.cho_solve_banded((self._factor, False), b[self._perm], check_finite=False)
         out: Array = x[self._inv]
         return out
+
+    def solve_vector(self, b: Array) -> Array:
+        """``A⁻¹ b`` for one vector: LAPACK ``dpbtrs`` called directly.
+
+        The same LAPACK routine as :meth:`solve` (so the same numbers), without
+        ``cho_solve_banded``'s argument handling, which costs more than the solve itself
+        for the few-hundred-dof bands of a Lanczos step.
+        """
+        x, info = _DPBTRS(self._factor, np.ravel(b)[self._perm], lower=0)
+        if info != 0:  # pragma: no cover - the factor is a valid Cholesky factor
+            raise ConvergenceError(f"dpbtrs failed (info {info})")
+        out: Array = x[self._inv]
+        return out
+
+
+_DPBTRS = sla.get_lapack_funcs("pbtrs", dtype=np.float64)
+
+
+class _VectorOperator(spla.LinearOperator):
+    """A square operator applied to one vector at a time by ``func``, with nothing else.
+
+    ARPACK's reverse communication calls the operator and the mass matrix a few hundred
+    times per solve; ``LinearOperator.matvec``'s and scipy.sparse's argument checks then
+    cost more than the products of a few-thousand-dof frame.  ``func`` computes the same
+    numbers, so the eigenpairs are identical (the invariant test
+    ``test_lean_operators_identical`` compares them bit for bit).
+    """
+
+    def __init__(self, n: int, func: Any) -> None:
+        self._func = func
+        super().__init__(np.float64, (n, n))
+
+    def _matvec(self, x: Array) -> Array:
+        out: Array = self._func(x)
+        return out
+
+    def matvec(self, x: Array) -> Array:
+        out: Array = self._func(x)
+        return out
+
+
+def _csr_vector_product(A: Any) -> Any:
+    """``x -> A @ x`` for a CSR matrix and one vector, by scipy's own ``csr_matvec`` kernel
+    (the one ``A @ x`` ends in), or by ``A @ x`` when that kernel is not importable."""
+    A = sp.csr_matrix(A)
+    n_rows, n_cols = A.shape
+    try:
+        from scipy.sparse._sparsetools import csr_matvec
+    except ImportError:  # pragma: no cover - scipy moved its private kernel
+
+        def product(x: Array) -> Array:
+            out: Array = np.asarray(A @ np.ravel(x))
+            return out
+
+        return product
+    indptr, indices, data = A.indptr, A.indices, A.data
+
+    def kernel(x: Array) -> Array:
+        y = np.zeros(n_rows)
+        csr_matvec(n_rows, n_cols, indptr, indices, data, np.ravel(x), y)
+        return y
+
+    return kernel
 
 
 #: Largest band storage ``(bandwidth + 1) * n`` of :func:`_banded_cholesky` [entries].
@@ -653,11 +781,13 @@ def _symmetric_lu(K: Any, M: Any, shift: float) -> Any:
 
 
 def _eigsh(
-    K: Any, M: Any, k: int, sigma: float, tol: float, shifted: Any = None
+    K: Any, M: Any, k: int, sigma: float, tol: float, shifted: Any = None, lean: bool = True
 ) -> tuple[Array, Array]:
     """``k`` eigenpairs nearest ``sigma`` by shift-invert Lanczos (ARPACK mode 3).
 
-    ``shifted`` is an LU of ``K - sigma M`` to apply the inverse with (default: eigsh's).
+    ``shifted`` is an LU of ``K - sigma M`` to apply the inverse with (default: eigsh's);
+    ``lean`` applies it and ``M`` through :class:`_VectorOperator` (same numbers, less
+    Python per Lanczos step).
     """
     n = K.shape[0]
     ncv = min(n - 1, max(2 * k + 1, k + 20))
@@ -666,13 +796,17 @@ def _eigsh(
     # so only a start fixed here makes a model's modes independent of what ran before.
     v0 = np.random.default_rng(n).standard_normal(n)
     try:
-        opinv = (
-            None
-            if shifted is None
-            else spla.LinearOperator((n, n), matvec=shifted.solve, dtype=np.float64)
-        )
+        opinv: Any = None
+        M_op = M
+        if lean:
+            if shifted is not None:
+                banded = isinstance(shifted, _BandedCholesky)
+                opinv = _VectorOperator(n, shifted.solve_vector if banded else shifted.solve)
+            M_op = _VectorOperator(n, _csr_vector_product(M))
+        elif shifted is not None:
+            opinv = spla.LinearOperator((n, n), matvec=shifted.solve, dtype=np.float64)
         lam, vec = spla.eigsh(
-            K, k=k, M=M, sigma=sigma, which="LM", ncv=ncv, tol=tol, v0=v0, OPinv=opinv
+            K, k=k, M=M_op, sigma=sigma, which="LM", ncv=ncv, tol=tol, v0=v0, OPinv=opinv
         )
     except spla.ArpackNoConvergence as exc:
         raise ConvergenceError(f"eigsh did not converge for {k} modes: {exc}") from None

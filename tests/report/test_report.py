@@ -74,7 +74,7 @@ def test_quick_report_opens_with_the_summary_of_every_section(quick_report: Path
     # the sections of this worktree all address the thesis (s04/s05 are being reworked)
     with_claims = {sec["module"] for sec in data["sections"] if sec["claims"]}
     assert {"s01_shapes", "s02_fe_accuracy", "s03_prototypes", "s06_dynamics"} <= with_claims
-    assert "s08_redundancy" in with_claims
+    assert {"s07_workspace", "s08_redundancy", "s09_ema", "s11_chatter"} <= with_claims
 
 
 @pytest.mark.slow

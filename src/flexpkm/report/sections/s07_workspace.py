@@ -8,9 +8,12 @@ section 6.2 (a workspace-wide map of dynamic stiffness).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from flexpkm.report import ReportContext, Section, table_html
+from flexpkm.report import Claim, Reduction, ReportContext, Section, table_html
+from flexpkm.report.sections.s08_redundancy import AMPLITUDE_VARIES, FREQUENCY_VARIES
 
 ORDER = 70
 TITLE = "Workspace maps of dynamic stiffness (prototype III)"
@@ -19,6 +22,45 @@ TITLE = "Workspace maps of dynamic stiffness (prototype III)"
 SLICE_Z = 0.30
 #: Half-width of the slice [m].
 HALF_WIDTH = 0.04
+N_GRID = Reduction("poses per axis of the x-y grid", full=17, quick=5)
+#: The quick build's tool-tip analysis (the full one is ``TCPResponse()``: 30 modes, 1000
+#: frequencies).
+N_MODES = Reduction("modes per pose", full=30, quick=12)
+N_FREQ = Reduction("frequency points per pose", full=1000, quick=200)
+
+
+def _claims(stats: dict[str, Any]) -> list[Claim]:
+    """Section 3.3.1/3.4's configuration dependence "within the workspace", computed.
+
+    "Strong" and "undergoes variations" are read with the thresholds of the redundancy
+    section's roll claims (Fig. 3.20): a spread max/min - 1 above 10 % for the peak
+    amplitude, above 1 % for the frequency.
+    """
+    k = stats["variables"]["min_dynamic_stiffness"]
+    f = stats["variables"]["dominant_frequency"]
+    k_spread = {d: k[d]["max"] / k[d]["min"] - 1.0 for d in "xyz"}
+    f_spread = {d: f[d]["max"] / f[d]["min"] - 1.0 for d in "xyz"}
+    detail = "; ".join
+    return [
+        Claim(
+            ref="sections 3.3.1, 3.4 (Figs 3.12–3.14): dynamic stiffness varies over the workspace",
+            thesis="a strong dependence on the configuration in the FRF peak amplitudes",
+            ours=max(k_spread.values()) > AMPLITUDE_VARIES,
+            kind="trend",
+            detail=detail(f"{d}: {100 * v:.1f} %" for d, v in k_spread.items())
+            + f" spread of 1/max|H|; threshold {100 * AMPLITUDE_VARIES:g} %",
+            note="over an x-y slice at one height and orientation; the thesis's 8 "
+            "configurations also tilt and roll the platform",
+        ),
+        Claim(
+            ref="sections 3.3.1, 3.4 (Figs 3.12–3.14): and the peak frequencies",
+            thesis="a strong dependence on the configuration in the corresponding frequencies",
+            ours=max(f_spread.values()) > FREQUENCY_VARIES,
+            kind="trend",
+            detail=detail(f"{d}: {100 * v:.1f} %" for d, v in f_spread.items())
+            + f" spread of the dominant peak; threshold {100 * FREQUENCY_VARIES:g} %",
+        ),
+    ]
 
 
 def build(ctx: ReportContext) -> Section:
@@ -40,8 +82,8 @@ def build(ctx: ReportContext) -> Section:
         workspace_map,
     )
 
-    n = 5 if ctx.quick else 17
-    analysis = TCPResponse(n_modes=12, n_freq=200) if ctx.quick else TCPResponse()
+    n = ctx.pick(N_GRID)
+    analysis = TCPResponse(n_modes=ctx.pick(N_MODES), n_freq=ctx.pick(N_FREQ))
     grid = PoseGrid(
         (
             Axis("x", np.linspace(-HALF_WIDTH, HALF_WIDTH, n), "m"),
@@ -119,4 +161,10 @@ lies on the +x axis, chains 2 and 3 at ±120°) but not about x = 0. Absolute va
 from the [E] dimensions of the model file (see the prototypes section), so, as the thesis
 argues for its simplified FE model, only the relative variation is comparable.</p>
 """
-    return Section(TITLE, body, (fig_name,))
+    return Section(
+        TITLE,
+        body,
+        (fig_name,),
+        claims=tuple(_claims(stats)),
+        reductions=(N_GRID, N_MODES, N_FREQ),
+    )

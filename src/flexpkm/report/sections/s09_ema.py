@@ -19,10 +19,13 @@ experiments), Fig. 3.15 (prototype III at Home: 85 Hz, 157 Hz).
 from __future__ import annotations
 
 import html
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
-from flexpkm.report import ReportContext, Section, table_html
+from flexpkm.report import Claim, Reduction, ReportContext, Section, table_html
+from flexpkm.report.sections.s03_prototypes import FREQ_TOL, THESIS_P3_HOME
 
 ORDER = 90
 TITLE = "Experimental modal analysis: a virtual hammer test of prototype III and the model update"
@@ -35,6 +38,95 @@ TRUE_ZETA = [0.02, 0.02, 0.025, 0.035, 0.04, 0.04, 0.045]
 #: Where the updating starts for the slide stiffness (the file has rigid slides) [N/m].
 START_SERVO_STIFFNESS = 1.0e8
 BAND_HZ = (20.0, 800.0)
+DURATION = Reduction("record length of each hammer hit [s]", full=8.0, quick=2.0)
+N_HITS = Reduction("averaged hammer hits per direction", full=5, quick=3)
+#: What "identifies" and "matches" mean in the claims, set before the numbers were seen:
+#: frequencies within 1 % of the machine's, modal damping within 20 % (a hammer test's
+#: damping is the least certain modal parameter), the slide stiffness within 5 %.
+FREQ_OK, ZETA_OK, STIFFNESS_OK = 0.01, 0.20, 0.05
+#: Modes closer than this [relative] are one repeated pair (Home is three-fold symmetric).
+REPEATED = 0.01
+
+
+def distinct_hz(freq_hz: Sequence[float]) -> list[float]:
+    """The distinct frequencies [Hz] of a sorted modal table (repeated pairs counted once)."""
+    out: list[float] = []
+    for f in sorted(float(v) for v in freq_hz):
+        if not out or f > out[-1] * (1.0 + REPEATED):
+            out.append(f)
+    return out
+
+
+def _claims(
+    modes: Any, vs_truth: dict[int, dict[str, Any]], after: Any, identified: float
+) -> list[Claim]:
+    """The method of thesis 3.2.3/6.2 checked on the virtual machine, and Fig. 3.15."""
+    pairs = list(vs_truth.values())
+    f_err = [abs(e["freq_error"]) for e in pairs]
+    z_err = [abs(e["test_zeta"] / e["model_zeta"] - 1.0) for e in pairs]
+    a_err = [abs(e["freq_error"]) for e in after.to_dict()["pairs"]]
+    k_err = identified / TRUE_SERVO_STIFFNESS - 1.0
+    f_test = distinct_hz(modes.freq_hz)
+    machine = (
+        "the virtual machine is the [E] model with 2e7 N/m servo slides, not the prototype, "
+        "whose measured frequencies are lost (85 and 157 Hz are its FE model's)"
+    )
+    claims = [
+        Claim(
+            ref="section 3.2.3: the hammer test identifies the natural frequencies",
+            thesis="hammer tests over 0–800 Hz give the machine's natural frequencies",
+            ours=bool(pairs) and max(f_err) <= FREQ_OK,
+            kind="trend",
+            detail=f"{len(pairs)} test modes paired with the virtual machine's, largest "
+            f"frequency error {100 * max(f_err, default=np.nan):.3f} %; threshold "
+            f"{100 * FREQ_OK:g} %",
+        ),
+        Claim(
+            ref="section 3.2.3: the hammer test identifies the modal damping",
+            thesis="the FE model takes the modal damping identified from the tests",
+            ours=bool(pairs) and max(z_err) <= ZETA_OK,
+            kind="trend",
+            detail=f"largest damping error against the virtual machine's "
+            f"{100 * max(z_err, default=np.nan):.1f} %; threshold {100 * ZETA_OK:g} %",
+            note="the machine's damping is [E] (2–4.5 % by mode); the thesis's identified "
+            "values are lost",
+        ),
+        Claim(
+            ref="section 6.2: joint stiffness updated from the experiments",
+            thesis="the joint stiffness follows from the experiments",
+            ours=bool(abs(k_err) <= STIFFNESS_OK and max(a_err, default=np.inf) <= FREQ_OK),
+            kind="trend",
+            detail=f"slide stiffness {100 * k_err:+.2f} % from the machine's (threshold "
+            f"{100 * STIFFNESS_OK:g} %), updated frequencies within "
+            f"{100 * max(a_err, default=np.nan):.3f} % (threshold {100 * FREQ_OK:g} %)",
+        ),
+    ]
+    for k, name in enumerate(("1st", "2nd")):
+        target = THESIS_P3_HOME[k]
+        near = [f for f in f_test if abs(f / target - 1.0) <= FREQ_TOL]
+        claims.append(
+            Claim(
+                ref=f"Fig. 3.15, prototype III Home: {name} mode, from the hammer test",
+                thesis=target,
+                ours=min(near, key=lambda f: abs(f - target)) if near else None,
+                unit="Hz",
+                tolerance=FREQ_TOL,
+                relative=True,
+                fitted=k == 0,
+                note=machine
+                + (
+                    "; the model file's platform mass was fitted to 85 Hz"
+                    if k == 0
+                    else f"; no identified mode within {100 * FREQ_TOL:g} % ("
+                    + ", ".join(f"{f:.0f}" for f in f_test)
+                    + " Hz): the platform yaw moves neither the tool tip nor the platform "
+                    "centre, so this test cannot see it"
+                    if not near
+                    else ""
+                ),
+            )
+        )
+    return claims
 
 
 def _img(name: str, alt: str) -> str:
@@ -62,7 +154,7 @@ def build(ctx: ReportContext) -> Section:
         {"structure.servo_stiffness": TRUE_SERVO_STIFFNESS, "damping.zeta": TRUE_ZETA},
     )
     setup = MachineSetup("Home", points=("tcp", "C"))
-    duration, n_hits = (2.0, 3) if ctx.quick else (8.0, 5)
+    duration, n_hits = ctx.pick(DURATION), ctx.pick(N_HITS)
     test = simulate_machine_test(
         truth,
         setup,
@@ -185,7 +277,14 @@ def build(ctx: ReportContext) -> Section:
     save_figure(ax.figure, ctx.figure_path("ema_mac.png"))
     figures.append("ema_mac.png")
     parts.append(_img("ema_mac.png", "MAC of the test modes against the updated model"))
-    return Section(TITLE, "\n".join(parts), tuple(figures))
+    claims = _claims(modes, vs_truth, after, float(p["value"]))
+    return Section(
+        TITLE,
+        "\n".join(parts),
+        tuple(figures),
+        claims=tuple(claims),
+        reductions=(DURATION, N_HITS),
+    )
 
 
-__all__ = ["ORDER", "TITLE", "TRUE_SERVO_STIFFNESS", "TRUE_ZETA", "build"]
+__all__ = ["ORDER", "TITLE", "TRUE_SERVO_STIFFNESS", "TRUE_ZETA", "build", "distinct_hz"]

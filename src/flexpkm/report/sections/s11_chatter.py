@@ -11,10 +11,12 @@ redundant roll).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
-from flexpkm.report import ReportContext, Section, table_html
+from flexpkm.report import Claim, Reduction, ReportContext, Section, table_html
+from flexpkm.report.sections.s08_redundancy import AMPLITUDE_VARIES
 
 ORDER = 110
 TITLE = "Chatter: milling stability lobes of the benchmark and of prototype III"
@@ -25,6 +27,102 @@ CONFIGURATIONS = ("Home", "AA", "BB", "CC")
 PKM_RPM = (2000.0, 20000.0)
 #: The tool pose of the roll study (the redundancy section's): x, y, z [m], tilt a [deg].
 ROLL_POSE_DEG = (0.005, 0.0, 0.30, 5.0, 0.0)
+N_BENCH = Reduction("spindle speeds of the benchmark", full=200, quick=40)
+N_PKM = Reduction("spindle speeds of the prototype III lobes", full=120, quick=30)
+SDM_CONFIGS = Reduction(
+    "configurations with the semi-discretisation (10 speeds, 3 modes in quick)",
+    full=CONFIGURATIONS,
+    quick=("AA",),
+)
+N_GRID = Reduction("tool positions per axis of the stability map", full=7, quick=3)
+N_MAP_RPM = Reduction("spindle speeds of the map and the roll study", full=80, quick=20)
+N_ROLLS = Reduction("roll angles of the roll study", full=25, quick=5)
+#: "Agree" (Insperger et al. 2003: the two methods agree at high immersion): the
+#: minima within 10 % [relative].
+AGREE = 0.10
+
+
+def altintas_budak_limit(system: Any, process: Any) -> float:
+    """The closed-form absolute limit of one mode along x [m] (Altintas and Budak 1995).
+
+    Evaluated here, beside :func:`~flexpkm.analysis.chatter.zoa_absolute_limit`, so that
+    the report's benchmark row compares the library with the published formula.
+
+    ``a_lim = -1 / (2 K0_xx Re H)`` at the extreme of ``Re H``, which ranges over
+    ``[-1/(4 k zeta (1 + zeta)), 1/(4 k zeta (1 - zeta))]``, with the averaged
+    directional factor ``K0_xx = (N / 2 pi) [K_t sin^2(phi) / 2 + K_n (phi/2 -
+    sin(2 phi)/4)]`` between the entry and exit angles.
+    """
+    kt, kn = process.tangential_coefficient, process.normal_coefficient
+
+    def f(x: float) -> float:
+        return float(kt * math.sin(x) ** 2 / 2 + kn * (x / 2 - math.sin(2 * x) / 4))
+
+    k0 = process.teeth / (2 * math.pi) * (f(process.exit_angle) - f(process.entry_angle))
+    stiffness = 1.0 / float(system.frf(np.array([1e-9]))[0, 0, 0].real)
+    zeta = float(np.ravel(system.zeta)[0])
+    return float(2 * stiffness * zeta * (1 + math.copysign(zeta, k0)) / abs(k0))
+
+
+def _claims(
+    limits: dict[float, tuple[float, float]],
+    minima: dict[float, tuple[float, float, str, int]],
+    spread: float,
+    roll_spread: float,
+) -> list[Claim]:
+    """The benchmark's published values and findings; thesis 3.3/3.3.3 on the stable depth."""
+    claims = [
+        Claim(
+            ref=f"Altintas and Budak (1995): absolute limit of the benchmark, a/D = {ad:g}",
+            thesis=closed * 1e3,
+            ours=ours * 1e3,
+            unit="mm",
+            tolerance=1e-6,
+            relative=True,
+            note="one mode: 2 k ζ (1 ± ζ) / |K0_xx| (Altintas, Manufacturing Automation, "
+            "2012, section 3.3), evaluated in this section",
+        )
+        for ad, (closed, ours) in limits.items()
+    ]
+    s_zoa, s_sdm, _, _ = minima[1.0]
+    l_zoa, l_sdm, l_kind, l_flips = minima[0.05]
+    claims += [
+        Claim(
+            ref="Insperger et al. (2003): ZOA and SDM agree in slotting",
+            thesis="at high radial immersion the zero-order and time-domain lobes agree",
+            ours=abs(s_zoa / s_sdm - 1) <= AGREE,
+            kind="trend",
+            detail=f"minima {s_zoa:.4g} vs {s_sdm:.4g} mm; threshold {100 * AGREE:g} %",
+        ),
+        Claim(
+            ref="Insperger et al. (2003): flip lobes at low immersion, a/D = 0.05",
+            thesis="at low immersion period-doubling lobes appear that only the time-domain "
+            "method predicts, below the zero-order lobes",
+            ours=l_flips > 0 and l_kind == "flip" and l_zoa > l_sdm,
+            kind="trend",
+            detail=f"flip at {l_flips} speeds; SDM minimum {l_sdm:.4g} mm ({l_kind}), ZOA "
+            f"{l_zoa:.4g} mm",
+        ),
+        Claim(
+            ref="sections 3.1, 3.3: the stable depth depends on the configuration",
+            thesis="the dynamic stiffness at the tool tip, which sets the stable depth of cut, "
+            "depends strongly on the configuration",
+            ours=spread - 1.0 > AMPLITUDE_VARIES,
+            kind="trend",
+            detail=f"ZOA minimum depth max/min {spread:.3f} over {', '.join(CONFIGURATIONS)}; "
+            f"threshold {100 * AMPLITUDE_VARIES:g} %",
+            note="the thesis states it for the FRF; the cut ([E] milling_pkm) is ours",
+        ),
+        Claim(
+            ref="section 3.3.3: the redundant roll changes the stable depth",
+            thesis="the roll angle can be used to optimise the configuration for a tool pose",
+            ours=roll_spread - 1.0 > AMPLITUDE_VARIES,
+            kind="trend",
+            detail=f"ZOA minimum depth max/min {roll_spread:.3f} over the feasible rolls; "
+            f"threshold {100 * AMPLITUDE_VARIES:g} %",
+        ),
+    ]
+    return claims
 
 
 def build(ctx: ReportContext) -> Section:
@@ -48,14 +146,14 @@ def build(ctx: ReportContext) -> Section:
     from flexpkm.models import load_model
     from flexpkm.plotting import new_figure, save_figure
 
-    quick = ctx.quick
     figs = ("s11_benchmark.png", "s11_configurations.png", "s11_map.png", "s11_roll.png")
 
     # --- the 1-DOF benchmark ---------------------------------------------------------
-    n_bench = 40 if quick else 200
+    n_bench = ctx.pick(N_BENCH)
     bench_rpm = np.linspace(5000.0, 25000.0, n_bench)
     bench_rows: list[list[object]] = []
     minima: dict[float, tuple[float, float, str, int]] = {}  # ZOA, SDM [mm], kind, flips
+    limits: dict[float, tuple[float, float]] = {}  # closed form, ours [m]
     fig, axes = new_figure(1, 2, size=(12.0, 4.2))
     for ax, immersion in zip(axes, (1.0, 0.05), strict=True):
         model = load_model(
@@ -68,6 +166,7 @@ def build(ctx: ReportContext) -> Section:
         b_zoa.plot(ax, label="ZOA", color="C1", shade=False)
         ax.set_title(f"1-DOF benchmark, a/D = {immersion:g}")
         lim = zoa_absolute_limit(system, process).depth
+        limits[immersion] = (altintas_budak_limit(system, process), lim)
         i = int(np.argmin(b_sdm.critical_depth))
         flips = sum(k == "flip" for k in b_sdm.kind)
         minima[immersion] = (
@@ -102,11 +201,11 @@ def build(ctx: ReportContext) -> Section:
     p3 = load_model("prototype3", kind="pkm")
     cut_model = load_model("milling_pkm", kind="milling")
     cut = process_from_model(cut_model)
-    n_pkm = 30 if quick else 120
+    n_pkm = ctx.pick(N_PKM)
     rpm = np.linspace(*PKM_RPM, n_pkm)
-    sdm_configs = ("AA",) if quick else CONFIGURATIONS
-    sdm_rpm = np.linspace(*PKM_RPM, 10) if quick else rpm
-    sdm_modes = 3 if quick else DEFAULT_N_MODES
+    sdm_configs = ctx.pick(SDM_CONFIGS)
+    sdm_rpm = np.linspace(*PKM_RPM, 10) if ctx.quick else rpm
+    sdm_modes = 3 if ctx.quick else DEFAULT_N_MODES
     fig, axes = new_figure(2, 2, size=(12.0, 8.0), sharex=True)
     cfg_rows: list[list[object]] = []
     base_frame: dict[str, float] = {}
@@ -170,10 +269,10 @@ def build(ctx: ReportContext) -> Section:
     )
 
     # --- workspace map and roll ------------------------------------------------------
-    n_grid = 3 if quick else 7
+    n_grid = ctx.pick(N_GRID)
     half = 0.02
     grid = np.linspace(-half, half, n_grid)
-    map_rpm = np.linspace(*PKM_RPM, 20 if quick else 80)
+    map_rpm = np.linspace(*PKM_RPM, ctx.pick(N_MAP_RPM))
     smap = stability_map(p3, grid, grid, process=cut, rpm=map_rpm)
     fig, ax = new_figure(size=(6.0, 5.0))
     smap.plot(ax)
@@ -187,7 +286,7 @@ def build(ctx: ReportContext) -> Section:
         [x, y, z, math.radians(a), math.radians(b), 0.0],
         process=cut,
         rpm=map_rpm,
-        n_rolls=5 if quick else 25,
+        n_rolls=ctx.pick(N_ROLLS),
     )
     fig, ax = new_figure(size=(7.0, 4.2))
     roll.plot(ax)
@@ -195,14 +294,7 @@ def build(ctx: ReportContext) -> Section:
     save_figure(fig, ctx.figure_path(figs[3]))
     rd = roll.min_critical_depth[np.isfinite(roll.min_critical_depth)]
 
-    quick_note = (
-        '<p class="note">Quick build: fewer speeds, a 3 x 3 map, 5 rolls, and the '
-        "semi-discretisation for AA only on 10 speeds and 3 modes.</p>"
-        if quick
-        else ""
-    )
     body = f"""
-{quick_note}
 <p>Regenerative chatter limits the axial depth of cut; the stability lobe diagram gives the
 critical depth at each spindle speed. <code>flexpkm.analysis.chatter</code> computes it by the
 zero-order approximation (ZOA, Altintas and Budak 1995: the directional matrix averaged over
@@ -285,7 +377,14 @@ programming of the redundancy section).</p>
 <img src="{figs[2]}" alt="minimum critical depth over x-y">
 <img src="{figs[3]}" alt="minimum critical depth over the roll">
 """
-    return Section(TITLE, body, figs)
+    claims = _claims(limits, minima, spread, float(rd.max() / rd.min()))
+    return Section(
+        TITLE,
+        body,
+        figs,
+        claims=tuple(claims),
+        reductions=(N_BENCH, N_PKM, SDM_CONFIGS, N_GRID, N_MAP_RPM, N_ROLLS),
+    )
 
 
 __all__ = ["CONFIGURATIONS", "ORDER", "PKM_RPM", "ROLL_POSE_DEG", "TITLE", "build"]

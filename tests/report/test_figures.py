@@ -153,3 +153,83 @@ def test_stepped_and_uniform_mode_r_share_a_colour() -> None:
         assert stepped[r].get_linestyle() != uniform[r].get_linestyle()
     assert len({line.get_color() for line in stepped}) == 3
     pyplot().close(fig)
+
+
+def _inside(inner: object, outer: object) -> bool:
+    a, b = inner.get_window_extent(), outer.get_window_extent()  # type: ignore[attr-defined]
+    return bool(a.x0 >= b.x0 and a.x1 <= b.x1 and a.y0 >= b.y0 and a.y1 <= b.y1)
+
+
+def test_chirp_excitation_panel_is_scaled_to_its_signal() -> None:
+    from flexpkm.ema import simulate_smartlink_test
+    from flexpkm.models import load_model
+    from flexpkm.plotting.ema import plot_records
+
+    test = simulate_smartlink_test(
+        load_model("smartlink", kind="smartlink"), amplitude=2.0, duration=0.2, n_averages=1
+    )
+    rec = test.records[0]
+    ax = plot_records(rec)
+    fig = ax.figure
+    (ax_f,) = [a for a in fig.axes if a is not ax]
+    u = rec.data[list(rec.force_index)]
+    lo, hi = ax_f.get_ylim()
+    span = float(u.max() - u.min())
+    # the excitation's own range (2 V here), not the responses' or a fixed one
+    assert lo <= float(u.min()) and hi >= float(u.max())
+    assert hi - lo <= 1.25 * span
+    assert ax_f.get_ylabel() == "excitation [V]"
+    assert ax.get_xlim()[1] == pytest.approx(float(rec.time[-1]))  # a chirp is shown whole
+    fig.canvas.draw()
+    for a in (ax, ax_f):  # legends beside the panels, not over the curves
+        assert not _inside(a.get_legend(), a)
+    pyplot().close(fig)
+
+
+def test_mode_shapes_versus_tip_mass_have_y_labels() -> None:
+    from flexpkm.models import load_model
+    from flexpkm.piezo import build_smartlink
+    from flexpkm.plotting.smartlink import shapes_vs_tip_mass_figure
+
+    mdl = load_model("smartlink", kind="smartlink")
+    links = {s: build_smartlink(mdl, tip_mass_scale=s, n_modes=3) for s in (1.0, 4.0)}
+    fig = shapes_vs_tip_mass_figure(links)
+    assert len(fig.axes) == 3
+    assert [a.get_ylabel() for a in fig.axes] == [f"phi_{r} [1/sqrt(kg)]" for r in (1, 2, 3)]
+    for a in fig.axes:  # the largest excursion of every shape is positive
+        assert len(a.lines) == 2
+        for line in a.lines:
+            y = line.get_ydata()
+            assert y[np.argmax(np.abs(y))] > 0
+    assert len(fig.legends) == 1 and all(a.get_legend() is None for a in fig.axes)
+    pyplot().close(fig)
+
+
+def test_single_mass_ratio_markers_tell_the_families_apart() -> None:
+    from flexpkm.beams.shapes import SHAPES, LinkProperties, shape_sweep
+    from flexpkm.models import load_model
+    from flexpkm.plotting.shapes import shape_frequency_figure
+
+    link = LinkProperties.from_model(load_model("mmt", kind="pkm"))
+    sweeps = [shape_sweep(name, [1.0 / 3.0], 2) for name in SHAPES]
+    fig = shape_frequency_figure(sweeps, link)
+    styles = {
+        (line.get_color(), line.get_marker(), line.get_fillstyle()) for line in fig.axes[0].lines
+    }
+    assert len(styles) == len(SHAPES)  # no two families drawn alike
+    sizes = [line.get_markersize() for line in fig.axes[0].lines]
+    assert sizes == sorted(sizes, reverse=True)  # coinciding points nest, none hides
+    pyplot().close(fig)
+
+
+def test_smartlink_shape_legend_is_beside_the_panel() -> None:
+    from flexpkm.models import load_model
+    from flexpkm.piezo import build_smartlink
+    from flexpkm.plotting import new_figure
+    from flexpkm.plotting.smartlink import plot_shapes
+
+    fig, ax = new_figure()
+    plot_shapes(build_smartlink(load_model("smartlink", kind="smartlink"), n_modes=3), ax)
+    fig.canvas.draw()
+    assert ax.get_legend().get_window_extent().x0 >= ax.get_window_extent().x1
+    pyplot().close(fig)

@@ -164,37 +164,70 @@ def fit_figure(result: Any, *, pairs: Any = None) -> Any:
 
 
 def plot_records(records: Any, ax: Any = None) -> Any:
-    """One measurement: the excitation (top) and the responses against time [s].
+    """One measurement: the excitation (top panel) and the responses against time [s].
+
+    Each panel is scaled to its own signal (the excitation's axis to its peak, not to the
+    responses'); a decaying (hammer) record is shown until it has fallen below 1 % of its
+    peak, a stationary (chirp) record whole.
 
     Parameters
     ----------
     records : TimeRecords
     ax : matplotlib Axes, optional
-        Axes of the responses; the excitation gets a twin axis.
+        Axes of the responses; the excitation then gets a twin axis drawn behind them.
+        Without it, a figure of two panels (excitation above the responses).
+
+    Returns
+    -------
+    matplotlib Axes
+        The responses' axes.
     """
-    if ax is None:
-        _, ax = new_figure()
     t = np.asarray(records.time)
+    if ax is None:
+        _, (ax_f, ax) = new_figure(
+            2, 1, size=(8.0, 5.5), sharex=True, gridspec_kw={"height_ratios": (1, 2)}
+        )
+        twin = None
+    else:
+        twin = ax_f = ax.twinx()
+        ax.set_zorder(twin.get_zorder() + 1)  # the responses over the excitation
+        ax.patch.set_visible(False)
     for i in records.response_index:
         c = records.channels[i]
         ax.plot(t, records.data[i], lw=0.7, label=f"{c.name or c.label} [{c.unit}]")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("response")
     ax.grid(True, alpha=0.3)
-    twin = ax.twinx()
+    units = set()
+    lo = hi = 0.0
     for i in records.force_index:
         c = records.channels[i]
-        twin.plot(t, records.data[i], "k", lw=0.8, label=f"{c.name or c.label} [{c.unit}]")
-    twin.set_ylabel("excitation")
+        units.add(c.unit)
+        lo, hi = min(lo, float(np.min(records.data[i]))), max(hi, float(np.max(records.data[i])))
+        ax_f.plot(t, records.data[i], "k", lw=0.5, label=f"{c.name or c.label} [{c.unit}]")
+    ax_f.set_ylabel("excitation" + (f" [{units.pop()}]" if len(units) == 1 else ""))
+    if hi > lo:  # the excitation's own range (a hammer pulse is one-sided)
+        ax_f.set_ylim(lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo))
     resp = np.abs(records.data[list(records.response_index)]) if records.response_index else None
     if resp is not None and resp.size and np.max(resp) > 0:
-        # a decaying (hammer) record: show it until it has fallen below 1 % of its peak
-        last = int(np.flatnonzero(np.max(resp, axis=0) > 1e-2 * np.max(resp))[-1])
-        ax.set_xlim(t[0], t[0] + max(1.2 * (t[last] - t[0]), 0.1 * (t[-1] - t[0])))
+        env = np.max(resp, axis=0)
+        last = int(np.flatnonzero(env > 1e-2 * np.max(resp))[-1])
+        if np.max(env[last // 2 :]) > 0.3 * np.max(env):  # still ringing at the end: stationary
+            ax.set_xlim(t[0], t[-1])
+        else:
+            ax.set_xlim(t[0], t[0] + max(1.2 * (t[last] - t[0]), 0.1 * (t[-1] - t[0])))
+    # legends beside the panels, never over the curves
     lines = ax.get_legend_handles_labels()
-    extra = twin.get_legend_handles_labels()
-    ax.legend(lines[0] + extra[0], lines[1] + extra[1], fontsize="small", loc="upper right")
-    ax.set_title(records.source or "time records")
+    if twin is not None:
+        extra = twin.get_legend_handles_labels()
+        lines = (lines[0] + extra[0], lines[1] + extra[1])
+        outside = (1.12, 1.0)  # clear of the twin axis's labels
+    else:
+        ax_f.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        ax_f.grid(True, alpha=0.3)
+        outside = (1.01, 1.0)
+    ax.legend(*lines, fontsize="small", loc="upper left", bbox_to_anchor=outside)
+    (ax_f if twin is None else ax).set_title(records.source or "time records")
     return ax
 
 

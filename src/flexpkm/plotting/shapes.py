@@ -29,6 +29,11 @@ _STYLE = {
     "fixed-fixed": ("tab:green", ":"),
     "fixed-mass": ("tab:red", "-."),
 }
+#: A single mass ratio draws points, not lines: the marker then carries the line style's
+#: distinction (pinned-* filled circles, fixed-* open squares, so that coinciding
+#: frequencies stay visible: later families draw smaller markers, nested inside earlier ones
+#: (pinned-free, pinned-fixed and fixed-pinned share beta L = 3.9266).
+_MARKER = {"-": ("o", "full"), "--": ("o", "full"), ":": ("s", "none"), "-.": ("s", "none")}
 
 
 def shape_frequency_figure(
@@ -65,12 +70,22 @@ def shape_frequency_figure(
     # the legend goes below the panels: inside, it covered the fixed-free/-mass curves
     fig, axes = new_figure(1, len(idx), size=(5.0 * len(idx), 4.9), squeeze=False)
     for ax, k in zip(axes[0], idx, strict=True):
-        for sw in sweeps:
+        for n, sw in enumerate(sweeps):
             color, ls = _STYLE.get(sw.name, (None, "-"))
             f = sw.freq_hz(link)[:, k]
             r = np.asarray(sw.mass_ratios)
             if r.size == 1:
-                ax.plot(r, f, "o", color=color, label=sw.name)
+                marker, fill = _MARKER.get(ls, ("o", "full"))
+                ax.plot(
+                    r,
+                    f,
+                    marker,
+                    color=color,
+                    fillstyle=fill,
+                    ms=max(4.0, 13.0 - 1.3 * n),
+                    mew=1.5,
+                    label=sw.name,
+                )
             else:
                 ax.plot(r, f, ls, color=color, label=sw.name)
         rs = [np.asarray(s.mass_ratios) for s in sweeps]

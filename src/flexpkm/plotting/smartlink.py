@@ -8,14 +8,20 @@ Thesis section 4.3, Figs. 4.4–4.8.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from flexpkm.plotting import new_figure
+from flexpkm.plotting import new_figure, pyplot
 
-__all__ = ["plot_controllability", "plot_frf", "plot_shapes", "smartlink_figure"]
+__all__ = [
+    "plot_controllability",
+    "plot_frf",
+    "plot_shapes",
+    "shapes_vs_tip_mass_figure",
+    "smartlink_figure",
+]
 
 
 def plot_frf(
@@ -56,8 +62,50 @@ def plot_shapes(link: Any, ax: Any = None, *, derivative: int = 0, label: str = 
     ax.set_xlabel("x / L [-]")
     ax.set_ylabel("phi [1/sqrt(kg)]" if derivative == 0 else "phi'' [1/(m^2 sqrt(kg))]")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
+    # beside the panel: inside, it covered the uniform model's curves
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return ax
+
+
+def shapes_vs_tip_mass_figure(links: Mapping[float, Any], n_modes: int = 3) -> Any:
+    """Mode shapes versus x/L, one panel per mode, one curve per tip mass (Fig. 4.7).
+
+    Parameters
+    ----------
+    links : mapping of float to SmartLink
+        Tip-mass scale (1 = nominal) to the link solved with it.
+    n_modes : int
+        Panels (modes 1 ... ``n_modes``).
+
+    Returns
+    -------
+    matplotlib Figure
+        Each shape's sign chosen so that its largest excursion is positive (a mode shape's
+        sign is arbitrary); y axis the mass-normalised shape phi [1/sqrt(kg)].
+
+    References
+    ----------
+    Thesis Fig. 4.7 (variation of the mode shapes with the tip mass).
+    """
+    fig, axes = new_figure(1, n_modes, size=(4.4 * n_modes, 3.9), squeeze=False)
+    scales = sorted(links)
+    for k, scale in enumerate(scales):
+        lk = links[scale]
+        x = np.linspace(0.0, lk.beam_length, 300)
+        phi = lk.mode_shapes(x)
+        # one colour per tip mass, light to dark as the mass grows
+        color = pyplot().get_cmap("viridis")(0.85 * k / max(1, len(scales) - 1))
+        for r, ax in enumerate(axes[0]):
+            sgn = np.sign(phi[np.argmax(np.abs(phi[:, r])), r])
+            ax.plot(x / lk.beam_length, sgn * phi[:, r], color=color, label=f"tip x{scale:g}")
+    for r, ax in enumerate(axes[0]):
+        ax.set_title(f"mode {r + 1}")
+        ax.set_xlabel("x / L [-]")
+        ax.set_ylabel(f"phi_{r + 1} [1/sqrt(kg)]")
+        ax.grid(True, alpha=0.3)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(scales), fontsize="small")
+    return fig
 
 
 def plot_controllability(sweep: Any, ax: Any = None, *, kind: str = "state") -> Any:

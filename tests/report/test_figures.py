@@ -184,6 +184,15 @@ def test_chirp_excitation_panel_is_scaled_to_its_signal() -> None:
     for a in (ax, ax_f):  # legends beside the panels, not over the curves
         assert not _inside(a.get_legend(), a)
     pyplot().close(fig)
+    # into given axes: the excitation on a twin axis behind the responses, same scaling
+    from flexpkm.plotting import new_figure
+
+    fig, given = new_figure()
+    assert plot_records(rec, given) is given
+    (twin,) = [a for a in fig.axes if a is not given]
+    assert twin.get_ylim() == pytest.approx((lo, hi))
+    assert given.get_zorder() > twin.get_zorder()
+    pyplot().close(fig)
 
 
 def test_mode_shapes_versus_tip_mass_have_y_labels() -> None:

@@ -152,3 +152,25 @@ def test_chatter_claims_follow_their_numbers() -> None:
     flat = _chatter_claims(spread=1.05, roll=1.02)
     assert _by_ref(flat, "configuration").status == "differs"
     assert _by_ref(flat, "redundant roll").status == "differs"
+
+
+def test_chirp_claims_follow_the_identified_modes() -> None:
+    # Table 5.1 (1x tip mass) in rad/s: 222.63, 1787.1, 5188
+    w = np.array(s09_ema.TABLE_5_1_OMEGA)
+    pairs = [_pair(r + 1, f, f, 0.0101, 0.01) for r, f in enumerate(w / (2 * np.pi))]
+    good = s09_ema._chirp_claims(pairs, 0.01)
+    assert {c.status for c in good} == {"reproduced"}
+    table = [c for c in good if c.ref.startswith("Table 5.1")]
+    assert [c.ours for c in table] == pytest.approx(list(w))
+    assert all(c.fitted for c in table)
+    # omega_2 1.5 % off: the value claim flips, the identification trends do not
+    off = [dict(e) for e in pairs]
+    off[1]["test_freq_hz"] *= 1.015
+    moved = s09_ema._chirp_claims(off, 0.01)
+    assert _by_ref(moved, "omega_2").status == "differs"
+    assert _by_ref(moved, "omega_1").status == "reproduced"
+    # a damping 30 % off the truth's
+    damped = s09_ema._chirp_claims([{**e, "test_zeta": 0.013} for e in pairs], 0.01)
+    assert _by_ref(damped, "chirp test identifies the modal damping").status == "differs"
+    # a mode the test missed: its Table 5.1 row is not computed
+    assert _by_ref(s09_ema._chirp_claims(pairs[:2], 0.01), "omega_3").status == "not yet"

@@ -196,7 +196,8 @@ def plot_records(records: Any, ax: Any = None) -> Any:
         c = records.channels[i]
         ax.plot(t, records.data[i], lw=0.7, label=f"{c.name or c.label} [{c.unit}]")
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("response")
+    r_units = {records.channels[i].unit for i in records.response_index}
+    ax.set_ylabel("response" + (f" [{r_units.pop()}]" if len(r_units) == 1 else ""))
     ax.grid(True, alpha=0.3)
     units = set()
     lo = hi = 0.0

@@ -33,7 +33,7 @@ from flexpkm.report.sections.s03_prototypes import FREQ_TOL, THESIS_P3_HOME
 ORDER = 90
 TITLE = (
     "Experimental modal analysis: a virtual hammer test of prototype III, the model update "
-    "and the smart link's chirp test"
+    "and a chirp test of the smart link"
 )
 
 #: The machine the virtual test measures [E]: slide stiffness [N/m] and modal damping

@@ -7,6 +7,8 @@ phase is 0 at ω → 0, −90° at ω = √(k/m) and → −180° above it (Ewin
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -241,4 +243,27 @@ def test_smartlink_shape_legend_is_beside_the_panel() -> None:
     plot_shapes(build_smartlink(load_model("smartlink", kind="smartlink"), n_modes=3), ax)
     fig.canvas.draw()
     assert ax.get_legend().get_window_extent().x0 >= ax.get_window_extent().x1
+    pyplot().close(fig)
+
+
+@pytest.mark.parametrize(("limit", "drawn"), [(200.0, False), (5.0, True), (math.inf, False)])
+def test_control_voltage_panel_is_scaled_to_the_signal(limit: float, drawn: bool) -> None:
+    from types import SimpleNamespace
+
+    from flexpkm.plotting.control import time_response_figure
+
+    t = np.linspace(0.0, 0.5, 2001)
+    u = 4.0 * np.sin(2 * np.pi * 50 * t)  # a 4 V control voltage
+    y = np.vstack([u, u / 2, u / 3, u])
+    fig = time_response_figure(SimpleNamespace(t=t, signals=y, voltage_limit=limit))
+    ax_u = fig.axes[1]
+    lo, hi = ax_u.get_ylim()
+    limit_lines = [ln for ln in ax_u.lines if ln.get_linestyle() == "--"]
+    assert bool(limit_lines) == drawn
+    if not drawn:  # the panel spans the signal, not the amplifier's limit
+        assert -4.8 <= lo <= -4.0 and 4.0 <= hi <= 4.8
+    if drawn or not math.isfinite(limit):
+        assert not ax_u.texts
+    else:
+        assert "off scale" in ax_u.texts[0].get_text()
     pyplot().close(fig)

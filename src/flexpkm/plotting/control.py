@@ -8,6 +8,7 @@ Thesis Figs 5.7-5.10, 5.15.
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -182,17 +183,42 @@ def save_study_plot(study: Any, path: str | os.PathLike[str]) -> Path:
 
 
 def save_time_response_plot(response: Any, path: str | os.PathLike[str]) -> Path:
-    """Open- and closed-loop sensor voltage and control voltage vs time (thesis Fig. 5.15)."""
+    """Write :func:`time_response_figure` of ``response`` to ``path``."""
+    return save_figure(time_response_figure(response), path)
+
+
+def time_response_figure(response: Any) -> Any:
+    """Open- and closed-loop sensor voltage and control voltage vs time (thesis Fig. 5.15).
+
+    The control-voltage panel is scaled to the control voltage; the amplifier's limit is
+    drawn only when it lies within that range (three times the peak), otherwise named in
+    the panel (a +-200 V limit would flatten a 4 V signal to a line).
+    """
     fig, axes = new_figure(2, 1, size=(8, 5.5), sharex=True)
     t = response.t
     axes[0].plot(t, response.signals[1], lw=0.6, color="0.5", label="open loop")
     axes[0].plot(t, response.signals[2], lw=0.6, label="closed loop")
     axes[0].set_ylabel("sensor voltage [V]")
-    axes[0].legend(fontsize=8)
-    axes[1].plot(t, response.signals[3], lw=0.6, color="tab:red", label="control voltage")
-    if response.voltage_limit != float("inf"):
-        for sgn in (1, -1):
-            axes[1].axhline(sgn * response.voltage_limit, color="k", ls="--", lw=0.8)
+    axes[0].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    u = np.asarray(response.signals[3])
+    axes[1].plot(t, u, lw=0.6, color="tab:red", label="control voltage")
+    peak = float(np.max(np.abs(u))) if u.size else 0.0
+    limit = float(response.voltage_limit)
+    if math.isfinite(limit):
+        if peak > 0 and limit > 3.0 * peak:
+            axes[1].set_ylim(-1.15 * peak, 1.15 * peak)
+            axes[1].text(
+                0.99,
+                0.95,
+                f"limit ±{limit:g} V (off scale)",
+                transform=axes[1].transAxes,
+                ha="right",
+                va="top",
+                fontsize=8,
+            )
+        else:
+            for sgn in (1, -1):
+                axes[1].axhline(sgn * limit, color="k", ls="--", lw=0.8)
     axes[1].set_xlabel("time [s]")
     axes[1].set_ylabel("u [V]")
-    return save_figure(fig, path)
+    return fig

@@ -40,13 +40,13 @@ def _stats(k_ratio: float, f_ratio: float) -> dict[str, Any]:
 
 def test_workspace_trends_follow_the_spread_of_the_maps() -> None:
     amp, freq = "varies over the workspace", "and the peak frequencies"
-    strong = s07_workspace._claims(_stats(1.5, 1.2))
+    strong = s07_workspace._claims(_stats(1.5, 1.2), (50.0, 80.0))
     assert {c.status for c in strong} == {"reproduced"}
-    flat = s07_workspace._claims(_stats(1.05, 1.005))  # below 10 % and 1 %
+    flat = s07_workspace._claims(_stats(1.05, 1.005), (50.0, 50.1))  # below 10 % and 1 %
     assert _by_ref(flat, amp).status == "differs"
     assert _by_ref(flat, freq).status == "differs"
     # the amplitude spread alone decides the first, the frequency spread the second
-    mixed = s07_workspace._claims(_stats(1.2, 1.005))
+    mixed = s07_workspace._claims(_stats(1.2, 1.005), (50.0, 50.1))
     assert _by_ref(mixed, amp).status == "reproduced"
     assert _by_ref(mixed, freq).status == "differs"
     assert all(c.kind == "trend" for c in strong)

@@ -29,7 +29,7 @@ N_MODES = Reduction("modes per pose", full=30, quick=12)
 N_FREQ = Reduction("frequency points per pose", full=1000, quick=200)
 
 
-def _claims(stats: dict[str, Any]) -> list[Claim]:
+def _claims(stats: dict[str, Any], f1_range: tuple[float, float]) -> list[Claim]:
     """Section 3.3.1/3.4's configuration dependence "within the workspace", computed.
 
     "Strong" and "undergoes variations" are read with the thresholds of the redundancy
@@ -59,6 +59,8 @@ def _claims(stats: dict[str, Any]) -> list[Claim]:
             kind="trend",
             detail=detail(f"{d}: {100 * v:.1f} %" for d, v in f_spread.items())
             + f" spread of the dominant peak; threshold {100 * FREQUENCY_VARIES:g} %",
+            note="the highest peak also moves from one mode to another across the slice; "
+            f"the first natural frequency alone spans {f1_range[0]:.1f}–{f1_range[1]:.1f} Hz",
         ),
     ]
 
@@ -108,6 +110,8 @@ def build(ctx: ReportContext) -> Section:
         ctx.figure_path(fig_name),
     )
     stats = sweep_statistics(ds)
+    f1 = np.asarray(ds["natural_frequency"].isel(mode=0).values, dtype=float)
+    f1_range = (float(np.nanmin(f1)), float(np.nanmax(f1)))
     rows = []
     for d in "xyz":
         k = stats["variables"]["min_dynamic_stiffness"][d]
@@ -165,6 +169,6 @@ argues for its simplified FE model, only the relative variation is comparable.</
         TITLE,
         body,
         (fig_name,),
-        claims=tuple(_claims(stats)),
+        claims=tuple(_claims(stats, f1_range)),
         reductions=(N_GRID, N_MODES, N_FREQ),
     )

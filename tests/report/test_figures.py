@@ -267,3 +267,22 @@ def test_control_voltage_panel_is_scaled_to_the_signal(limit: float, drawn: bool
     else:
         assert "off scale" in ax_u.texts[0].get_text()
     pyplot().close(fig)
+
+
+def test_smartlink_frf_phase_of_a_collocated_pair_stays_in_0_to_minus_180() -> None:
+    # positive residues (a collocated pair): poles and zeros alternate, so the phase of
+    # G = sum F_r / (omega_r^2 - omega^2 + 2 i zeta_r omega_r omega) stays in [-180, 0] deg
+    from flexpkm.models import load_model
+    from flexpkm.piezo import build_smartlink
+    from flexpkm.plotting import new_figure
+    from flexpkm.plotting.smartlink import plot_frf
+
+    link = build_smartlink(load_model("smartlink", kind="smartlink"), n_modes=3)
+    fig, (mag, ph) = new_figure(2, 1, sharex=True)
+    plot_frf([link], 1, mag, phase_ax=ph, omega=2 * np.pi * np.linspace(1.0, 1000.0, 3000))
+    (line,) = ph.lines
+    deg = line.get_ydata()
+    assert deg.min() >= -180.0 - 1e-9 and deg.max() <= 1e-9
+    assert deg.min() < -170.0  # it does pass through the resonances
+    assert ph.get_ylabel() == "phase [deg]" and mag.get_xlabel() == ""
+    pyplot().close(fig)

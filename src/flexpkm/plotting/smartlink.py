@@ -25,9 +25,19 @@ __all__ = [
 
 
 def plot_frf(
-    links: Sequence[Any], pair: int, ax: Any = None, *, omega: Any = None, labels: Any = None
+    links: Sequence[Any],
+    pair: int,
+    ax: Any = None,
+    *,
+    omega: Any = None,
+    labels: Any = None,
+    phase_ax: Any = None,
 ) -> Any:
-    """Magnitude of the collocated FRF of ``pair`` (1-based) of each SmartLink [dB, Hz]."""
+    """Magnitude of the collocated FRF of ``pair`` (1-based) of each SmartLink [dB, Hz].
+
+    ``phase_ax``: axes for the phase [deg] (a collocated pair's lies in [-180, 0]: the
+    poles and zeros alternate).
+    """
     if ax is None:
         _, ax = new_figure()
     if omega is None:
@@ -37,11 +47,19 @@ def plot_frf(
     for k, lk in enumerate(links):
         h = lk.system.frf(w)[pair - 1, pair - 1]
         label = labels[k] if labels is not None else f"x{lk.tip_mass_scale:g}"
-        ax.plot(w / (2 * np.pi), 20 * np.log10(np.abs(h)), label=label)
-    ax.set_xlabel("frequency [Hz]")
+        line = ax.plot(w / (2 * np.pi), 20 * np.log10(np.abs(h)), label=label)
+        if phase_ax is not None:
+            phase_ax.plot(w / (2 * np.pi), np.degrees(np.angle(h)), color=line[0].get_color())
     ax.set_ylabel(f"|G{pair}{pair}| [dB V/V]")
     ax.grid(True, alpha=0.3)
     ax.legend()
+    if phase_ax is not None:
+        phase_ax.set_ylabel("phase [deg]")
+        phase_ax.set_yticks([-180, -90, 0, 90, 180])
+        phase_ax.set_xlabel("frequency [Hz]")
+        phase_ax.grid(True, alpha=0.3)
+    else:
+        ax.set_xlabel("frequency [Hz]")
     return ax
 
 

@@ -50,14 +50,41 @@ def _discrete_loop_output(dl: object, d: np.ndarray) -> np.ndarray:
 
 
 def test_python_loop_equals_control_discrete_loop(loop: object) -> None:
-    """The runtime's loop (own exact ZOH via expm, SOS controller) is control's
-    ``discrete_loop`` (cont2discrete, tf2ss controller): outputs and FRF to 1e-9."""
+    """The runtime's loop (control.sampled's partial-fraction ZOH in real modal form, SOS
+    controller) is control's independent ``discrete_loop`` (cont2discrete of the modal
+    state space, tf2ss controller): outputs and FRF to 1e-9."""
     d = periodic_chirp(4000.0, 4000, f1_hz=1900.0, period_s=0.25)
     y, _ = simulate(loop, d)
     dl = discrete_loop(loop.controller, TABLE51, 0)
     assert np.max(np.abs(y - _discrete_loop_output(dl, d))) < 1e-9
     w = 2 * np.pi * np.linspace(10.0, 1990.0, 300)
     np.testing.assert_allclose(loop.frf(w), dl.frf(w), rtol=1e-9)
+
+
+#: Table 5.1 with a static-correction feed-through D = 2e-3 V/V [E] on both plants.
+TABLE51_D = ModalFamily(
+    TABLE51.omega, TABLE51.residues, TABLE51.zeta, feedthrough=[2e-3, 2e-3], name="with D"
+)
+
+
+@pytest.mark.parametrize("aa", [2500.0, None])
+def test_feedthrough_loop_equals_discrete_loop_and_the_sampled_frf(aa: float | None) -> None:
+    """A plant with a feed-through D (the static correction): the runtime loop's output
+    equals the independent ``discrete_loop``'s (which filters D through the Bessel
+    state space), and its open-loop FRF is control.sampled's P_y exactly."""
+    from flexpkm.control.sampled import SampledLoop as Cfg
+    from flexpkm.control.sampled import sample_plants
+
+    dctrl = discretise(CTRL, 4000.0, "tustin")
+    lp = sampled_loop(dctrl, TABLE51_D, 1, aa_cutoff_hz=aa)
+    assert lp.Dy == 2e-3 and lp.Dm == (0.0 if aa else 2e-3)
+    d = periodic_chirp(4000.0, 3000, f1_hz=1900.0, period_s=0.25)
+    y, _ = simulate(lp, d)
+    dl = discrete_loop(dctrl, TABLE51_D, 1, aa_cutoff_hz=aa)
+    assert np.max(np.abs(y - _discrete_loop_output(dl, d) - dl.D * d)) < 1e-9
+    w = 2 * np.pi * np.linspace(10.0, 1990.0, 200)
+    sp = sample_plants(TABLE51_D, Cfg(aa_cutoff_hz=aa))
+    np.testing.assert_allclose(lp.frf(w, closed=False), sp.frf(w, [1])[1][0], rtol=1e-10)
 
 
 def test_sampled_loop_bad_input() -> None:

@@ -76,6 +76,15 @@ COMMANDS: dict[str, list[str]] = {
         "1",
     ],
     "control_all_4k": ["control", "--scheme", "all", "--fs-hz", "4000"],
+    "control_pkm_link": [
+        "control",
+        "--plant",
+        "pkm-link",
+        "--model",
+        "prototype3",
+        "--configs",
+        "Home,AA,BB,CC",
+    ],
     "model_show_mmt": ["model", "show", "mmt"],
     "ema_simulate_test_prototype3_home": [
         "ema",

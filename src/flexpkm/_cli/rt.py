@@ -7,44 +7,56 @@ from typing import Annotated, Any
 import typer
 
 from flexpkm._cli._common import JsonOption, SetOption, handle_errors, parse_float_list, print_json
+from flexpkm._cli.control import TABLE_5_2, pkm_link_plants
 from flexpkm.errors import InputError, StabilityError
 
 _SCHEMES = ("standard-irc", "resonance-shifted-irc", "modified-irc")
-_PLANTS = ("pkm-link", "table51")
-_TABLE_5_2 = "T52-Home,T52-AA,T52-BB,T52-CC"
+_PLANTS = ("smartlink", "table51", "pkm-link")
 
 
-def _family(
+def _plant_set(
     plant: str,
     model: str | None,
     set_: list[str] | None,
     configs: str | None,
     link: int | None,
-    pair: int,
-) -> tuple[Any, list[str]]:
-    """The plant family the options describe, and its plants' names."""
-    from flexpkm.control import table51_family
+    pair: int | None,
+) -> Any:
+    """The plant set the options describe (a plant's own options with another --plant are
+    an error)."""
+    from flexpkm.control import smartlink_tip_mass_set, table51_box
+    from flexpkm.control.pkm_link import configuration_set
 
+    own = {
+        "--model": ("smartlink", "pkm-link"),
+        "--set": ("smartlink", "pkm-link"),
+        "--pair": ("smartlink", "pkm-link"),
+        "--configs": ("pkm-link",),
+        "--link": ("pkm-link",),
+    }
+    given = {
+        "--model": model is not None,
+        "--set": bool(set_),
+        "--pair": pair is not None,
+        "--configs": configs is not None,
+        "--link": link is not None,
+    }
+    for opt, owners in own.items():
+        if given[opt] and plant not in owners:
+            raise InputError(
+                f"{opt} applies to --plant {' or '.join(owners)} only, got --plant {plant}"
+            )
     if plant == "table51":
-        for opt, given in (
-            ("--model", model is not None),
-            ("--set", bool(set_)),
-            ("--configs", configs is not None),
-            ("--link", link is not None),
-        ):
-            if given:
-                raise InputError(f"{opt} applies to --plant pkm-link only, got --plant table51")
-        fam = table51_family()
-        return fam, [f"plant {i}" for i in range(fam.n_plants)]
-    from flexpkm.models import load_model
-    from flexpkm.piezo.machine_link import pkm_link_family
+        return table51_box()
+    if plant == "smartlink":
+        from flexpkm._validation import check_int
+        from flexpkm.models import load_model
 
-    mdl = load_model("prototype3_smartlink" if model is None else model, set_ or (), kind="pkmlink")
-    names = [c.strip() for c in (_TABLE_5_2 if configs is None else configs).split(",")]
-    if not all(names):
-        raise InputError(f"--configs expects a comma list of configuration names, got {configs!r}")
-    plants = pkm_link_family(mdl, names, pair=pair, link=link)
-    return plants.family, list(plants.configurations)
+        mdl = load_model("smartlink" if model is None else model, set_ or (), kind="smartlink")
+        j = check_int("--pair", 1 if pair is None else pair, lo=1, hi=len(mdl.pzt))
+        return smartlink_tip_mass_set(mdl, pair=j)
+    plants = pkm_link_plants(model, set_, configs, link, 1 if pair is None else pair)
+    return configuration_set(plants)
 
 
 def register(app: typer.Typer) -> None:
@@ -61,13 +73,17 @@ def register(app: typer.Typer) -> None:
             str,
             typer.Option(
                 "--plant",
-                help="pkm-link (the smart link in the machine over --configs) or table51.",
+                help="smartlink (the [E] smart link over 1x-4x tip mass; the loop runs the "
+                "1x plant), table51 (the box of Table 5.1; its nominal) or pkm-link (the "
+                "smart link in the machine over --configs; the loop runs --config).",
             ),
-        ] = "pkm-link",
+        ] = "smartlink",
         model: Annotated[
             str | None,
             typer.Option(
-                "--model", help="PKM-link model (kind pkmlink) [default: prototype3_smartlink]."
+                "--model",
+                help="smartlink: smart-link model [default: smartlink]; pkm-link: pkmlink "
+                "model [default: prototype3_smartlink; prototype3 stands for it].",
             ),
         ] = None,
         set_: SetOption = None,
@@ -75,25 +91,28 @@ def register(app: typer.Typer) -> None:
             str | None,
             typer.Option(
                 "--configs",
-                help=f"Configurations of the plant set [default: {_TABLE_5_2} (Table 5.2)].",
+                help=f"pkm-link: configurations of the plant set [default: {TABLE_5_2}].",
             ),
         ] = None,
         config: Annotated[
             str | None,
             typer.Option(
-                "--config", help="The configuration simulated in the loop [default: the first]."
+                "--config",
+                help="pkm-link: the configuration simulated in the loop [default: the first].",
             ),
         ] = None,
         link: Annotated[
-            int | None, typer.Option("--link", help="Smart link number (1-based).")
+            int | None, typer.Option("--link", help="pkm-link: smart link number (1-based).")
         ] = None,
-        pair: Annotated[int, typer.Option("--pair", help="PZT pair (1-based).")] = 1,
+        pair: Annotated[
+            int | None, typer.Option("--pair", help="PZT pair (1-based) [default: 1].")
+        ] = None,
         target_modes: Annotated[
             str | None,
             typer.Option(
                 "--target-modes",
                 help="Targeted modes (1-based) [default: 3 (the bending set) for pkm-link, "
-                "1,3 for table51].",
+                "1,3 otherwise].",
             ),
         ] = None,
         fs_hz: Annotated[float, typer.Option("--fs-hz", help="Controller rate [Hz].")] = 4000.0,
@@ -103,6 +122,14 @@ def register(app: typer.Typer) -> None:
                 "--aa-cutoff-hz", help="4-pole Bessel anti-aliasing cut-off [Hz] (0: none)."
             ),
         ] = 2500.0,
+        n_check: Annotated[
+            int,
+            typer.Option(
+                "--n-check",
+                help="Random members confirming the design (continuous sets; a finite "
+                "pkm-link set checks every member).",
+            ),
+        ] = 100,
         duration: Annotated[
             float, typer.Option("--duration", help="Length of each run [s].")
         ] = 2.0,
@@ -142,25 +169,35 @@ def register(app: typer.Typer) -> None:
         p: Annotated[float | None, typer.Option("--p", help="IRC pole p [rad/s].")] = None,
         delta: Annotated[float | None, typer.Option("--delta", help="Feed-through.")] = None,
         shift_gain: Annotated[
-            float | None, typer.Option("--shift-gain", help="Fixed K of the shifted schemes.")
+            float | None,
+            typer.Option("--shift-gain", help="K of the shifted schemes with --k/--p/--delta."),
         ] = None,
         json_out: JsonOption = False,
     ) -> None:
         """Run the sampled closed loop as a real-time C program (thesis section 5.4.2).
 
-        The controller is the scheme tuned on the sampled loop at --fs-hz
-        (flexpkm.control.compare_schemes) and exported as its C header; the plant
-        simulator is the exact ZOH discretisation of the --config plant with the Bessel
-        filter.  Reports latency, deadline misses, compute time, the difference of the
+        The controller is the scheme tuned for the worst-case sampled attenuation over the
+        plant set (flexpkm.control.tune_robust), or the given --k/--p/--delta evaluated
+        over it, exported as its C header; the plant simulator is the exact ZOH
+        discretisation (control.sampled) of the simulated plant with the Bessel filter.
+        Reports latency, deadline misses, compute time, the difference of the
         deterministic run to the Python loop and the measured vs predicted attenuation.
         """
+        import numpy as np
         from rich.console import Console
 
         from flexpkm._validation import check_choice, check_int, check_real
-        from flexpkm.control import IRCController, compare_schemes
-        from flexpkm.control.discrete import check_fs_hz
+        from flexpkm.control import (
+            IRCController,
+            SampledLoop,
+            TuningOptions,
+            check_fs_hz,
+            check_sample_rate,
+            evaluate_design,
+            tune_robust,
+        )
         from flexpkm.control.runtime import build_library, find_compiler, run_rt, sampled_loop
-        from flexpkm.control.study import EvaluationOptions
+        from flexpkm.control.sampled import check_sampling
 
         check_choice("--scheme", scheme, _SCHEMES)
         check_choice("--plant", plant, _PLANTS)
@@ -168,8 +205,10 @@ def register(app: typer.Typer) -> None:
         fs = check_fs_hz(fs_hz, "--fs-hz")
         dur = check_real("--duration", duration, lo=0.0, lo_open=True, hi=600.0)
         aa = check_real("--aa-cutoff-hz", aa_cutoff_hz, lo=0.0)
+        nc = check_int("--n-check", n_check, lo=0, hi=100_000)
         cutoff = None if aa == 0.0 else aa
-        j = check_int("--pair", pair, lo=1)
+        if config is not None and plant != "pkm-link":
+            raise InputError(f"--config applies to --plant pkm-link only, got --plant {plant}")
         find_compiler()  # a missing compiler is one clear error before any design work
         chirp = None
         if chirp_hz is not None:
@@ -178,48 +217,61 @@ def register(app: typer.Typer) -> None:
                 raise InputError(f"--chirp-hz expects f0,f1, got {chirp_hz!r}")
             chirp = (band[0], band[1])
         err = Console(stderr=True)
-        with err.status("building the plant family ..."):
-            family, names = _family(plant, model, set_, configs, link, j)
-        if config is None:
-            idx = family.nominal
-        elif config in names:
-            idx = names.index(config)
+        with err.status("building the plant set ..."):
+            pset = _plant_set(plant, model, set_, configs, link, pair)
+        if plant == "pkm-link":
+            family, names = pset.family, list(pset.labels)
+            if config is None:
+                idx = family.nominal
+            elif config in names:
+                idx = names.index(config)
+            else:
+                raise InputError(
+                    f"--config {config!r} is not one of --configs ({', '.join(names)})"
+                )
         else:
-            raise InputError(f"--config {config!r} is not one of --configs ({', '.join(names)})")
+            family, names, idx = pset.nominal(), ["nominal"], 0
         default_targets = "3" if plant == "pkm-link" else "1,3"
-        values = parse_float_list("--target-modes", target_modes or default_targets)
+        values = parse_float_list(
+            "--target-modes", default_targets if target_modes is None else target_modes
+        )
         if any(v != int(v) for v in values):
             raise InputError(f"--target-modes must be integers, got {target_modes!r}")
-        targets = [check_int("--target-modes", int(v), lo=1, hi=family.n_modes) for v in values]
-        controller = None
+        targets = [check_int("--target-modes", int(v), lo=1, hi=pset.n_modes) for v in values]
+        loop_cfg = SampledLoop(fs, 1, 4, cutoff)
+        check_sample_rate(loop_cfg, pset, targets, name="--fs-hz")
+        check_sampling(family, fs, name="--fs-hz")
+        opts = TuningOptions(n_check=0 if getattr(pset, "finite", False) else nc)
         if k is not None or p is not None or delta is not None:
             if k is None or p is None or delta is None:
                 raise InputError("--k, --p and --delta must be given together (or none)")
-            controller = IRCController("standard-irc", k, p, delta)
-        with err.status(f"designing {scheme} at {fs:g} Hz ..."):
-            study = compare_schemes(
-                family,
-                [scheme],
-                target_modes=targets,
-                fs_hz=fs,
-                evaluation=EvaluationOptions(
-                    fmax_hz=min(0.5 * fs, 2.0 * float(family.omega[:, max(targets) - 1].max())),
-                    aa_cutoff_hz=cutoff,
-                ),
-                controller=controller,
-                shift_gain=shift_gain,
-            )
-        result = study.schemes[0]
-        if not bool(result.discrete_stable[idx]):
+            K = 0.0 if shift_gain is None else check_real("--shift-gain", shift_gain, lo=0.0)
+            if scheme == "standard-irc" and K != 0.0:
+                raise InputError("--shift-gain applies to the shifted schemes")
+            given = IRCController(scheme, k, p, delta, K)
+            with err.status(f"evaluating {scheme} at {fs:g} Hz ..."):
+                ev = evaluate_design(given, pset, targets, loop=loop_cfg, options=opts)
+            controller = given
+        else:
+            if shift_gain is not None:
+                raise InputError(
+                    "--shift-gain is a given-design option: use it with --k, --p, --delta"
+                )
+            with err.status(f"tuning {scheme} on the sampled loop at {fs:g} Hz ..."):
+                design = tune_robust(pset, scheme, targets, loop=loop_cfg, options=opts)
+            ev, controller = design.evaluation, design.controller
+        loop = sampled_loop(ev.discrete, family, idx, aa_cutoff_hz=cutoff)
+        rho = float(np.max(np.abs(np.linalg.eigvals(_closed(ev, family, idx)))))
+        if rho >= 1.0:
             raise StabilityError(
-                f"the sampled loop of {scheme} at {fs:g} Hz is unstable for {names[idx]!r}: "
-                "running it would diverge (raise --fs-hz or give --k/--p/--delta)"
+                f"the sampled loop of {scheme} at {fs:g} Hz is unstable for {names[idx]!r} "
+                f"(spectral radius {rho:.4f}): running it would diverge (raise --fs-hz or "
+                "give other --k/--p/--delta)"
             )
-        loop = sampled_loop(result.discrete, family, idx, aa_cutoff_hz=cutoff)
         bands = {
             f"mode{t}": (
-                0.85 * float(family.omega[idx, t - 1]) / (2 * 3.141592653589793),
-                1.15 * float(family.omega[idx, t - 1]) / (2 * 3.141592653589793),
+                0.85 * float(family.omega[idx, t - 1]) / (2 * np.pi),
+                1.15 * float(family.omega[idx, t - 1]) / (2 * np.pi),
             )
             for t in targets
         }
@@ -243,8 +295,14 @@ def register(app: typer.Typer) -> None:
             emitted = str(lib.library or lib.directory)
         out = report.to_dict()
         out["scheme"] = scheme
+        out["plant"] = plant
+        out["plant_set"] = pset.to_dict()
         out["configuration"] = names[idx]
-        out["controller"] = result.controller.to_dict()
+        out["controller"] = controller.to_dict()
+        out["stable_for_all_plants"] = ev.stable_for_all_plants
+        out["worst_case_sampled_attenuation_db"] = {
+            f"mode{t}": ev.worst(t)[0] for t in ev.target_modes
+        }
         out["emitted"] = emitted
         if json_out:
             print_json(out)
@@ -254,11 +312,19 @@ def register(app: typer.Typer) -> None:
             typer.echo(f"warning: {w}", err=True)
 
 
+def _closed(ev: Any, family: Any, idx: int) -> Any:
+    """Closed-loop state matrix of member ``idx`` (control.sampled's one assembly)."""
+    from flexpkm.control.sampled import closed_loop_matrices, sample_plants
+
+    sp = sample_plants(family, ev.loop)
+    return closed_loop_matrices(sp, ev.discrete, [idx])[0]
+
+
 def _print_table(out: dict[str, Any]) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title=f"flexpkm rt: {out['scheme']} on {out['configuration']}")
+    table = Table(title=f"flexpkm rt: {out['scheme']} on {out['plant']} ({out['configuration']})")
     table.add_column("quantity")
     table.add_column("value")
     lat = out["latency_us"]
@@ -275,6 +341,7 @@ def _print_table(out: dict[str, Any]) -> None:
         ),
         ("max |y_C - y_Python|", f"{out['max_abs_diff_vs_python']:.3g} V"),
         ("SCHED_FIFO / mlockall", f"{out['sched_fifo']} / {out['mlockall']}"),
+        ("stable for the whole set", str(out["stable_for_all_plants"])),
     ]
     for name, rec in out["attenuation_db"].items():
         m, p = rec["measured"], rec["predicted"]

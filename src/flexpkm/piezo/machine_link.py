@@ -61,8 +61,6 @@ from flexpkm.systems import ModalFamily, ModalSystem
 
 __all__ = [
     "BENDING_PLANES",
-    "STATIC_MODE_HZ",
-    "STATIC_MODE_ZETA",
     "PKMLinkFamily",
     "PKMLinkPlant",
     "SmartLinkFrame",
@@ -79,12 +77,6 @@ Array = NDArray[np.float64]
 #: Bending planes of a PKM link and the local element axis each bends about (the link's
 #: local y is the revolute axis in :func:`flexpkm.fem.pkm.machine_frame`).
 BENDING_PLANES: dict[str, Literal["y", "z"]] = {"in-plane": "y", "out-of-plane": "z"}
-
-#: Frequency [Hz] and damping ratio of the static-correction term of
-#: :func:`pkm_link_family`: far above any sample rate of interest and well damped, so that
-#: it equals the left-out modes' static gain D up to ``(omega / omega_s)^2``.
-STATIC_MODE_HZ = 20_000.0
-STATIC_MODE_ZETA = 0.7
 
 
 @dataclass(frozen=True, eq=False)
@@ -312,7 +304,7 @@ def insert_smart_link(
             "beam_thickness": t,
             "thickness": p.thickness,
         }
-        ca.append(actuator_coefficient(**kw))
+        ca.append(actuator_coefficient(**kw, patches=p.actuating_patches))
         cs.append(gain * sensor_coefficient(**kw, capacitance=p.capacitance))
         act.append((at(p.center - p.length / 2), at(p.center + p.length / 2)))
         sen.append((at(p.center - p.sensor_length / 2), at(p.center + p.sensor_length / 2)))
@@ -721,9 +713,9 @@ class PKMLinkFamily:
         The full plants (every mode below their ``fmax_hz``).
     family : ModalFamily
         Mode k < n_sets of plant i is the mode of set k in configuration i (largest peak
-        in the set's band); with ``static_correction`` a last, non-physical mode at
-        :data:`STATIC_MODE_HZ` (damping :data:`STATIC_MODE_ZETA`) carries the static gain
-        of every mode left out, so that the family's ``G(0)`` is the FE model's.  Each
+        in the set's band); with ``static_correction`` the feed-through ``D`` carries the
+        static gain of every mode left out (residual flexibility), so that the family's
+        ``G(0)`` is the FE model's.  Each
         set's damping is the lowest of its modes over the configurations (the family
         shares one ``zeta`` per mode).
     set_names : tuple of str
@@ -836,7 +828,8 @@ def pkm_link_family(
     nominal : int
         Index of the nominal configuration.
     static_correction : bool
-        Append the static-correction term (see :class:`PKMLinkFamily`).
+        Carry the static gain of the left-out modes in the feed-through ``D`` (see
+        :class:`PKMLinkFamily`).
 
     Returns
     -------
@@ -874,17 +867,15 @@ def pkm_link_family(
     w = np.array([p.omega[i] for p, i in zip(plants, idx, strict=True)])
     f = np.array([p.residues(j)[i] for p, i in zip(plants, idx, strict=True)])
     z = np.array([p.zeta[i] for p, i in zip(plants, idx, strict=True)]).min(axis=0)
+    d = np.zeros(len(plants))
     if static_correction:
-        ws = 2.0 * np.pi * STATIC_MODE_HZ
         d = np.array([float(p.static_gain[j - 1, j - 1]) for p in plants])
         d = d - np.sum(f / w**2, axis=1)
-        w = np.column_stack([w, np.full(len(plants), ws)])
-        f = np.column_stack([f, d * ws**2])
-        z = np.append(z, STATIC_MODE_ZETA)
     family = ModalFamily(
         w,
         f,
         z,
+        feedthrough=d,
         nominal=nom,
         parameter=np.arange(len(plants), dtype=float),
         parameter_name="configuration index",

@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import html
 import math
+from typing import Any
 
 import numpy as np
 
-from flexpkm.report import ReportContext, Section, table_html
+from flexpkm.report import Claim, ReportContext, Section, table_html
 
 ORDER = 40
 TITLE = "Smart link: stepped-beam PZT model, controllability and plant data (ch. 4, Table 5.1)"
@@ -23,6 +24,188 @@ TABLE_5_1 = {
     1.0: ([222.63, 1787.1, 5188.0], [2206.0, 13645.0, 996162.0]),
     4.0: ([129.46, 1533.5, 3803.0], [754.7, 3916.2, 243929.0]),
 }
+
+
+#: Tolerances on Table 5.1 [relative]: the preferred [E] set is fitted to its twelve
+#: numbers, within 0.72 % (frequencies) and 1.1 % (residues) by parameters.md.
+OMEGA_TOL, RESIDUE_TOL = 0.01, 0.02
+#: "Poorly controllable" (section 5.4.1: mode 2 from pair 1): its static modal contribution
+#: F_r / omega_r^2 below a fifth of the other modes'.
+POORLY = 0.2
+#: The statements of Fig. 4.8 as computed by :func:`fig_4_8_trends`.
+FIG_4_8_STATEMENTS = (
+    "pair 1 falls",
+    "pair 2 below its 0x value",
+    "pair 2 at 10x below 1x",
+    "pair 3 gains 0x to 1x",
+    "pair 3 at 10x below 1x",
+)
+
+
+def fig_4_8_trends(sw: Any, kind: str) -> list[bool]:
+    """Fig. 4.8's statements (:data:`FIG_4_8_STATEMENTS`) for the state or output index."""
+    idx = (sw.state_index if kind == "state" else sw.output_index)[0]
+    i1 = int(np.argmin(np.abs(sw.tip_mass_scale - 1.0)))
+    return [
+        bool(np.all(np.diff(idx[:, 0]) < 0)),
+        bool(np.all(idx[1:, 1] < idx[0, 1])),
+        bool(idx[-1, 1] < idx[i1, 1]),
+        bool(idx[i1, 2] > idx[0, 2]),
+        bool(idx[-1, 2] < idx[i1, 2]),
+    ]
+
+
+def strain_over_pzt(link: Any, n_modes: int = 3) -> list[float]:
+    """RMS modal strain phi'' over the PZT spans of each of the first modes [1/(m^2 sqrt(kg))]."""
+    x = np.concatenate([np.linspace(lo, hi, 60) for lo, hi in link.actuator_spans])
+    k = link.modal_strains(x)[:, :n_modes]
+    return [float(np.sqrt(np.mean(k[:, r] ** 2))) for r in range(n_modes)]
+
+
+def _table_claims(omega: Any, residues: Any, uni_omega: dict[float, list[float]]) -> list[Claim]:
+    """Table 5.1's twelve numbers (fitted), Fig. 4.4's stepped-versus-uniform statement,
+    pair 1's poorly controllable mode 2 and the positive residues of a collocated pair."""
+    claims: list[Claim] = []
+    for k, s in enumerate((1.0, 4.0)):
+        for r in range(3):
+            claims.append(
+                Claim(
+                    ref=f"Table 5.1, tip mass {s:g}x: omega_{r + 1}",
+                    thesis=TABLE_5_1[s][0][r],
+                    ours=float(omega[k, r]),
+                    unit="rad/s",
+                    tolerance=OMEGA_TOL,
+                    relative=True,
+                    fitted=True,
+                    note="the [E] geometry is fitted to Table 5.1 (parameters.md)",
+                )
+            )
+        for r in range(3):
+            claims.append(
+                Claim(
+                    ref=f"Table 5.1, tip mass {s:g}x: residue F_{r + 1}",
+                    thesis=TABLE_5_1[s][1][r],
+                    ours=float(residues[k, r]),
+                    tolerance=RESIDUE_TOL,
+                    relative=True,
+                    fitted=True,
+                    note="the [E] geometry and one sensor gain are fitted to Table 5.1",
+                )
+            )
+    err = {
+        name: [
+            abs(w[k][r] / TABLE_5_1[s][0][r] - 1)
+            for k, s in enumerate((1.0, 4.0))
+            for r in range(3)
+        ]
+        for name, w in (
+            ("stepped", [omega[0], omega[1]]),
+            ("uniform", [uni_omega[1.0], uni_omega[4.0]]),
+        )
+    }
+    closer = [a <= b for a, b in zip(err["stepped"], err["uniform"], strict=True)]
+    claims.append(
+        Claim(
+            ref="section 4.3.1 (Fig. 4.4): the stepped model closer than the uniform one",
+            thesis="the natural frequencies of the stepped beam model are closer to the "
+            "experimental values than those of the uniform model",
+            ours=all(closer),
+            kind="trend",
+            detail=f"closer in {sum(closer)} of 6 (Table 5.1 as the measured values); largest "
+            f"error stepped {100 * max(err['stepped']):.2f} %, uniform "
+            f"{100 * max(err['uniform']):.1f} %",
+            fitted=True,
+            note="the stepped model's [E] geometry is fitted to Table 5.1, the uniform one "
+            "shares it",
+        )
+    )
+    static = np.asarray(residues[:, :3], dtype=float) / np.asarray(omega[:, :3], dtype=float) ** 2
+    ratio = [float(v[1] / min(v[0], v[2])) for v in static]
+    t_static = [TABLE_5_1[s][1][r] / TABLE_5_1[s][0][r] ** 2 for s in (1.0, 4.0) for r in range(3)]
+    t_ratio = [t_static[3 * k + 1] / min(t_static[3 * k], t_static[3 * k + 2]) for k in range(2)]
+    claims.append(
+        Claim(
+            ref="section 5.4: mode 2 poorly controllable from pair 1",
+            thesis="modes 1 and 3 are targeted with pair 1; mode 2 is poorly controllable from it",
+            ours=max(ratio) < POORLY,
+            kind="trend",
+            detail="F_2/omega_2^2 over the smaller of modes 1 and 3: "
+            + ", ".join(f"{v:.3f}" for v in ratio)
+            + f" at 1x, 4x (Table 5.1: {', '.join(f'{v:.3f}' for v in t_ratio)}); threshold "
+            f"{POORLY:g}",
+        )
+    )
+    claims.append(
+        Claim(
+            ref="section 5.2.1: a collocated pair's poles and zeros alternate",
+            thesis="the collocated plant's phase lies between 0 and -180 deg, with a "
+            "pole-zero alternating pattern",
+            ours=bool(np.all(np.asarray(residues) > 0)),
+            kind="trend",
+            detail="every residue of pair 1 positive at 1x and 4x (min "
+            f"{float(np.min(residues)):.4g}): between two poles the FRF crosses zero once",
+        )
+    )
+    return claims
+
+
+def _shape_claims(
+    strain: list[float], strain_uniform: list[float], st: list[bool], out: list[bool], t: float
+) -> list[Claim]:
+    """Section 4.3's strain statement and Fig. 4.8's trends (state and output index)."""
+    tuned = (
+        f"the horizon t = {t:g} s and the output point L/4 are [E], tuned on the first [E] "
+        "plant so that these trends appeared; not retuned for the preferred one"
+    )
+    over = [u > p for u, p in zip(strain_uniform, strain, strict=True)]
+    claims = [
+        Claim(
+            ref="section 4.3 (Fig. 4.6): the uniform model overestimates the strain on the PZTs",
+            thesis="the uniform beam model tends to overestimate the strain where the PZT "
+            "transducers are bonded",
+            ours=all(over),
+            kind="trend",
+            detail="RMS phi'' over the PZT spans, uniform / stepped: "
+            + ", ".join(f"{u / p:.2f}" for u, p in zip(strain_uniform, strain, strict=True))
+            + " (modes 1-3)",
+        )
+    ]
+    for kind, label, v in (("state", "(a)", st), ("output", "(b)", out)):
+        falls = v[0] and v[1] and v[2]
+        claims += [
+            Claim(
+                ref=f"Fig. 4.8{label} {kind} index: pairs 1 and 2 fall with the tip mass",
+                thesis="the controllability of PZT pairs 1 and 2 decreases as the tip mass "
+                "increases",
+                ours=falls,
+                kind="trend",
+                detail=", ".join(
+                    f"{n}: {'yes' if b else 'no'}"
+                    for n, b in zip(FIG_4_8_STATEMENTS[:3], v[:3], strict=True)
+                ),
+                note=tuned,
+            ),
+            Claim(
+                ref=f"Fig. 4.8{label} {kind} index: pair 3 gains from 0x to 1x",
+                thesis="for PZT pair 3 a noticeable increase from 0X to 1X",
+                ours=v[3],
+                kind="trend",
+                detail=f"then {'falls' if v[4] else 'does not fall'} to 10x",
+                note=tuned,
+            ),
+        ]
+    claims.append(
+        Claim(
+            ref="Fig. 4.8: state and output index show the same trends",
+            thesis="both state and output controllability show almost the same trend of variations",
+            ours=st == out,
+            kind="trend",
+            detail=f"{sum(a == b for a, b in zip(st, out, strict=True))} of "
+            f"{len(st)} statements agree",
+            note=tuned,
+        )
+    )
+    return claims
 
 
 def _img(name: str, alt: str) -> str:
@@ -35,7 +218,7 @@ def build(ctx: ReportContext) -> Section:
     from flexpkm.models import load_model, with_overrides
     from flexpkm.piezo import build_smartlink, collocated_family
     from flexpkm.plotting import new_figure, save_figure
-    from flexpkm.plotting.smartlink import plot_frf, plot_shapes
+    from flexpkm.plotting.smartlink import plot_frf, plot_shapes, shapes_vs_tip_mass_figure
 
     mdl = load_model("smartlink", kind="smartlink")
     figures: list[str] = []
@@ -101,8 +284,10 @@ def build(ctx: ReportContext) -> Section:
     # --- Table 5.1 --------------------------------------------------------------------
     pd = collocated_family(mdl, [1.0, 4.0], pair=1)
     rows = []
+    uni_omega = {}
     for k, s in enumerate((1.0, 4.0)):
         uni = build_smartlink(mdl, tip_mass_scale=s, uniform=True)
+        uni_omega[s] = [float(v) for v in uni.omega[:3]]
         om_t, f_t = TABLE_5_1[s]
         for r in range(3):
             rows.append(
@@ -219,11 +404,20 @@ def build(ctx: ReportContext) -> Section:
     # --- Fig. 4.4: FRFs -----------------------------------------------------------------
     links = {s: build_smartlink(mdl, tip_mass_scale=s, n_modes=6) for s in (0.0, 1.0, 4.0, 10.0)}
     unif = build_smartlink(mdl, tip_mass_scale=1.0, n_modes=6, uniform=True)
-    fig, axes = new_figure(1, 3, size=(13.0, 3.8))
+    fig, axes = new_figure(
+        2, 3, size=(13.0, 5.8), sharex=True, gridspec_kw={"height_ratios": (2, 1)}
+    )
     w = np.linspace(2 * np.pi * 1.0, 2 * np.pi * 1000.0, 1500 if ctx.quick else 5000)
     for j in range(3):
-        plot_frf([links[1.0], unif], j + 1, axes[j], omega=w, labels=["stepped", "uniform"])
-        axes[j].set_title(f"pair {j + 1}")
+        plot_frf(
+            [links[1.0], unif],
+            j + 1,
+            axes[0, j],
+            omega=w,
+            labels=["stepped", "uniform"],
+            phase_ax=axes[1, j],
+        )
+        axes[0, j].set_title(f"pair {j + 1}")
     save_figure(fig, ctx.figure_path("smartlink_frf.png"))
     figures.append("smartlink_frf.png")
     parts.append("<h3>Collocated FRFs, stepped vs uniform (Fig. 4.4)</h3>")
@@ -232,6 +426,7 @@ def build(ctx: ReportContext) -> Section:
     # --- Figs. 4.5-4.6: shapes and strains --------------------------------------------
     one = build_smartlink(mdl, n_modes=3)
     uni3 = build_smartlink(mdl, n_modes=3, uniform=True)
+    strain, strain_uni = strain_over_pzt(one), strain_over_pzt(uni3)
     fig, axes = new_figure(1, 2, size=(12.0, 4.2))
     plot_shapes(one, axes[0])
     plot_shapes(uni3, axes[0], label="uniform ")
@@ -249,18 +444,7 @@ def build(ctx: ReportContext) -> Section:
     )
 
     # --- Fig. 4.7: shapes vs tip mass -------------------------------------------------
-    fig, axes = new_figure(1, 3, size=(13.0, 3.8))
-    x = np.linspace(0.0, mdl.beam.length, 300)
-    for s, lk in links.items():
-        phi = lk.mode_shapes(x)
-        for r in range(3):
-            sgn = np.sign(phi[np.argmax(np.abs(phi[:, r])), r])
-            axes[r].plot(x / mdl.beam.length, sgn * phi[:, r], label=f"x{s:g}")
-    for r in range(3):
-        axes[r].set_title(f"mode {r + 1}")
-        axes[r].set_xlabel("x / L [-]")
-        axes[r].legend(fontsize="small")
-        axes[r].grid(True, alpha=0.3)
+    fig = shapes_vs_tip_mass_figure(links)
     save_figure(fig, ctx.figure_path("smartlink_shapes_tip.png"))
     figures.append("smartlink_shapes_tip.png")
     parts.append("<h3>Mode shapes versus tip mass (Fig. 4.7)</h3>")
@@ -300,29 +484,11 @@ def build(ctx: ReportContext) -> Section:
             ["pair", "state idx 0x", "1x", "10x", "t=inf: 0x", "t=inf: 10x"], rows, fmt="{:.3e}"
         )
     )
-    from flexpkm.analysis.controllability import ControllabilitySweep
-
-    def trends(sw: ControllabilitySweep, kind: str) -> list[bool]:
-        idx = (sw.state_index if kind == "state" else sw.output_index)[0]
-        i1 = int(np.argmin(np.abs(sw.tip_mass_scale - 1.0)))
-        return [
-            bool(np.all(np.diff(idx[:, 0]) < 0)),
-            bool(np.all(idx[1:, 1] < idx[0, 1])),
-            bool(idx[-1, 1] < idx[i1, 1]),
-            bool(idx[i1, 2] > idx[0, 2]),
-            bool(idx[-1, 2] < idx[i1, 2]),
-        ]
-
-    names = [
-        "pair 1 falls",
-        "pair 2 below its 0x value",
-        "pair 2 at 10x below 1x",
-        "pair 3 gains 0x to 1x",
-        "pair 3 at 10x below 1x",
-    ]
+    st_trends, out_trends = fig_4_8_trends(sweep, "state"), fig_4_8_trends(sweep, "output")
+    names = FIG_4_8_STATEMENTS
     rows = [
         [n, "yes" if a else "NO", "yes" if b else "NO"]
-        for n, a, b in zip(names, trends(sweep, "state"), trends(sweep, "output"), strict=True)
+        for n, a, b in zip(names, st_trends, out_trends, strict=True)
     ]
     parts.append(
         table_html(
@@ -351,4 +517,9 @@ def build(ctx: ReportContext) -> Section:
         "2, whose state index then rises with the tip mass; with the tip as output point "
         "pair 3's gain disappears (bottom row).</p>"
     )
-    return Section(title=TITLE, body_html="".join(parts), figures=tuple(figures))
+    claims = _table_claims(pd.omega, pd.residues, uni_omega) + _shape_claims(
+        strain, strain_uni, st_trends, out_trends, float(sweep.horizon)
+    )
+    return Section(
+        title=TITLE, body_html="".join(parts), figures=tuple(figures), claims=tuple(claims)
+    )

@@ -13,15 +13,84 @@ Thesis section 5.4.2, Table 5.2, Figs 5.11-5.15.
 from __future__ import annotations
 
 import html
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
-from flexpkm.report import ReportContext, Section, table_html
+from flexpkm.report import Claim, ReportContext, Section, table_html
 
 ORDER = 100
 TITLE = "The smart link inside the machine: PKM-link plant, one controller, real-time run"
 
 TABLE_5_2 = ("T52-Home", "T52-AA", "T52-BB", "T52-CC")
+#: "Do not undergo significant changes with configuration" (section 5.4.2, the two low
+#: sets): a spread (max - min)/mean below 5 %.
+STEADY = 0.05
+
+
+def _claims(
+    names: Sequence[str],
+    freq: Any,
+    thesis_hz: Sequence[tuple[float, float] | None],
+    inside: Any,
+    spread: Any,
+    suppression: dict[str, tuple[float, float]],
+    attainable_db: float,
+) -> list[Claim]:
+    """Fig. 5.13's three mode sets and section 5.4.2's statements, computed.
+
+    ``suppression``: per loop (label) the modified IRC's worst-case sampled attenuation of
+    the bending set [dB] and the loop's rate [Hz].
+    """
+    claims: list[Claim] = []
+    for k, (name, rng) in enumerate(zip(names, thesis_hz, strict=True)):
+        if rng is None:
+            continue
+        claims.append(
+            Claim(
+                ref=f"Fig. 5.13: the {name} set at {rng[0]:g}–{rng[1]:g} Hz",
+                thesis=f"open-loop modes of the PKM link between {rng[0]:g} and {rng[1]:g} Hz",
+                ours=bool(np.all(inside[:, k])),
+                kind="trend",
+                detail=", ".join(f"{float(v):.0f}" for v in freq[:, k])
+                + " Hz over Table 5.2's configurations",
+                fitted=True,
+                note="one [E] stiffness per set was fitted so that the set's geometric mean is "
+                "the centre of the range",
+            )
+        )
+    low = [float(spread[k]) for k in range(min(2, len(spread)))]
+    claims.append(
+        Claim(
+            ref="section 5.4.2: the low sets do not change with configuration",
+            thesis="the 1st and 2nd sets of modes do not undergo significant changes with "
+            "configuration (joint clearances)",
+            ours=bool(low) and max(low) < STEADY,
+            kind="trend",
+            detail="spread (max-min)/mean "
+            + ", ".join(f"{n}: {100 * v:.1f} %" for n, v in zip(names, low, strict=False))
+            + f"; threshold {100 * STEADY:g} %",
+            note="Fig. 5.13's own ranges span 40 % and 23 %: the text and the figure disagree",
+        )
+    )
+    for label, (att, fs) in suppression.items():
+        claims.append(
+            Claim(
+                ref=f"section 5.4.2 (Fig. 5.14): the bending set suppressed, {label}",
+                thesis="the 3rd set (link bending) is suppressed by the proposed IRC in every "
+                "configuration",
+                ours=bool(att >= attainable_db),
+                kind="trend",
+                detail=f"modified IRC, worst case over the configurations {att:.2f} dB in the "
+                f"sampled loop at {fs:.0f} Hz; threshold {attainable_db:g} dB",
+                note="the set sits at 0.66 of the Nyquist frequency at 4 kHz (parameters.md)"
+                if fs <= 4000.0
+                else "the lowest rate at which the worst case reaches the threshold; the "
+                "thesis ran 4 kHz",
+            )
+        )
+    return claims
 
 
 def _design_rows(designs: object, m: int) -> list[list[object]]:
@@ -180,7 +249,24 @@ def build(ctx: ReportContext) -> Section:
         + rt_html
     )
     figs = tuple(x for x in (fig1, fig2, fig3) if x)
-    return Section(TITLE, body, figs)
+    suppression = {}
+    for label, designs, loop in (
+        ("thesis's 4 kHz", cmp.designs, cmp.loop),
+        ("lowest working rate", cmp.designs_at_rate, cmp.rate_loop),
+    ):
+        mod = [d for d in designs if d.controller.scheme == "modified-irc"]
+        if mod and loop is not None:
+            suppression[label] = (float(mod[0].evaluation.worst(3)[0]), float(loop.fs_hz))
+    claims = _claims(
+        fam.set_names,
+        f,
+        fam.thesis_hz,
+        inside,
+        fam.spread(),
+        suppression,
+        float(cmp.options.attainable_db),
+    )
+    return Section(TITLE, body, figs, claims=tuple(claims))
 
 
 def _rt_part(ctx: ReportContext, ev: object, family: object) -> tuple[str, str | None]:

@@ -18,8 +18,10 @@ def test_section_builds(tmp_path: Path) -> None:
         assert (tmp_path / fig).stat().st_size > 1000
     for scheme in ("standard-irc", "resonance-shifted-irc", "modified-irc"):
         assert scheme in sec.body_html
+    # the thesis comparison is data (the report renders it as "Against the thesis")
+    assert sec.claims and all(c.status in ("reproduced", "differs", "not yet") for c in sec.claims)
     for text in (
-        "Against the thesis",
+        "Findings",
         "Sampled loop",
         "decentralised",
         "centralised",

@@ -11,11 +11,12 @@ Thesis ch. 5: eq. (5.2)-(5.11), Table 5.1, Figs 5.6-5.10, 5.15; section 6.2.
 from __future__ import annotations
 
 import html
+import math
 from typing import Any
 
 import numpy as np
 
-from flexpkm.report import ReportContext, Section, table_html
+from flexpkm.report import Claim, ReportContext, Section, table_html
 
 ORDER = 50
 TITLE = "Robust vibration control of the smart link: IRC over plant sets, sampled loop"
@@ -73,6 +74,133 @@ _DESIGN_HEADER = [
     "mode 1 on the reference plants, sampled [dB]",
     "physical |S| max (sampled)",
 ]
+
+
+#: "Comparable" / "approximately similar" attenuation (section 5.4.1): within 3 dB.
+COMPARABLE_DB = 3.0
+#: "Almost the entire frequency range" (Fig. 5.9): at least 90 % of 0-1000 Hz.
+ALMOST_ALL = 0.9
+#: Fig. 5.7a: "at least 10 dB" on mode 1 at 1x and 4x.
+MODE1_DB = 10.0
+
+
+def thesis_claims(cmp: Any) -> list[Claim]:
+    """Section 5.4.1's statements on the three IRC schemes, judged on the sampled loop."""
+    ds = {d.controller.scheme: d for d in cmp.designs}
+    st, rs, mod = (ds.get(k) for k in ("standard-irc", "resonance-shifted-irc", "modified-irc"))
+    fs = f"{cmp.loop.fs_hz:g} Hz sampled loop, worst case over the set"
+
+    def att(d: Any, m: int) -> float:
+        return (
+            float(d.evaluation.worst(m)[0]) if d is not None and m in cmp.target_modes else math.nan
+        )
+
+    claims: list[Claim] = []
+    ref = st.evaluation.reference if st is not None else None
+    if ref is not None and 1 in cmp.target_modes:
+        j = cmp.target_modes.index(1)
+        vals = ref[1][:, j]
+        claims.append(
+            Claim(
+                ref="section 5.4.1 (Fig. 5.7a): standard IRC, mode 1 at 1x and 4x",
+                thesis=f"the standard IRC attenuates the first mode at 1X and 4X by at least "
+                f"{MODE1_DB:g} dB",
+                ours=bool(np.all(vals >= MODE1_DB)),
+                kind="trend",
+                detail=", ".join(f"{lab} {v:.1f} dB" for lab, v in zip(ref[0], vals, strict=True))
+                + f" (reference plants, sampled); worst over the set {att(st, 1):.1f} dB",
+            )
+        )
+    a = {n: (att(d, 1), att(d, 3)) for n, d in (("st", st), ("rs", rs), ("mod", mod))}
+    trends = [
+        (
+            "standard IRC: less on mode 3 than on mode 1",
+            "the standard IRC provides less attenuation for the 3rd mode (limited bandwidth)",
+            a["st"][1] < a["st"][0],
+            f"mode 1 {a['st'][0]:.2f} dB, mode 3 {a['st'][1]:.2f} dB",
+        ),
+        (
+            "resonance-shifted IRC improves mode 3",
+            "with the resonance-shifted IRC the attenuation of the 3rd mode improves",
+            a["rs"][1] > a["st"][1],
+            f"mode 3: {a['rs'][1]:.2f} vs standard {a['st'][1]:.2f} dB",
+        ),
+        (
+            "resonance-shifted IRC comparable on mode 1",
+            "the attenuation of the 1st mode is comparable to the standard IRC's",
+            abs(a["rs"][0] - a["st"][0]) <= COMPARABLE_DB,
+            f"mode 1: {a['rs'][0]:.2f} vs {a['st'][0]:.2f} dB; threshold {COMPARABLE_DB:g} dB",
+        ),
+        (
+            "proposed IRC similar to the resonance-shifted one",
+            "the proposed IRC's attenuation of modes 1 and 3 is approximately that of the "
+            "resonance-shifted IRC",
+            max(abs(a["mod"][0] - a["rs"][0]), abs(a["mod"][1] - a["rs"][1])) <= COMPARABLE_DB,
+            f"modes 1, 3: {a['mod'][0]:.2f}, {a['mod'][1]:.2f} vs {a['rs'][0]:.2f}, "
+            f"{a['rs'][1]:.2f} dB; threshold {COMPARABLE_DB:g} dB",
+        ),
+        (
+            "modes 1 and 3 attenuated by the proposed IRC",
+            "the proposed IRC attenuates the targeted modes 1 and 3",
+            min(a["mod"]) >= cmp.options.attainable_db,
+            f"modes 1, 3: {a['mod'][0]:.2f}, {a['mod'][1]:.2f} dB; threshold "
+            f"{cmp.options.attainable_db:g} dB",
+        ),
+    ]
+    for ref_txt, thesis, ok, detail in trends:
+        claims.append(
+            Claim(
+                ref=f"section 5.4.1 (Fig. 5.7): {ref_txt}",
+                thesis=thesis,
+                ours=None if not math.isfinite(sum(v for p in a.values() for v in p)) else ok,
+                kind="trend",
+                detail=f"{detail}; {fs}",
+                note="each scheme tuned for itself on the set (the thesis's (k, p, Delta), K "
+                "are lost)",
+            )
+        )
+    th = cmp.thesis
+    if th is not None:
+        ks = th.K_sampled
+        claims += [
+            Claim(
+                ref="section 5.4.1 (Fig. 5.9): proposed IRC more robust, QFT loop",
+                thesis="the proposed IRC has less sensitivity and improved robustness than the "
+                "resonance-shifted IRC for almost the entire frequency range",
+                ours=th.fraction_lower_qft_T >= ALMOST_ALL,
+                kind="trend",
+                detail=f"QFT-loop |T| lower on {th.fraction_lower_qft_T:.0%} of 0–1000 Hz at "
+                f"K = {th.K:.3g}; threshold {ALMOST_ALL:.0%}",
+                note="the thesis's procedure (shared (k, p, Delta), one K) on its QFT loop "
+                "C(G + Delta), not the physical loop",
+            ),
+            Claim(
+                ref="sections 5.2.3, 5.4.1: proposed IRC stable for more gains, sampled loop",
+                thesis="the proposed IRC's smaller equivalent plant improves its robust "
+                "stability over the resonance-shifted IRC (whose gain range its root locus "
+                "bounds)",
+                ours=bool(ks["modified-irc"] > ks["resonance-shifted-irc"]),
+                kind="trend",
+                detail=f"largest stable K in the sampled loop {ks['modified-irc']:.3g} vs "
+                f"{ks['resonance-shifted-irc']:.3g}",
+            ),
+        ]
+    if rs is not None and mod is not None:
+        w = np.geomspace(1.0, cmp.loop.nyquist, 300)
+        fa, fb = rs.controller.feedback_frf(w), mod.controller.feedback_frf(w)
+        diff = float(np.max(np.abs(fa - fb)) / np.max(np.abs(fb)))
+        claims.append(
+            Claim(
+                ref="section 5.5: proposed IRC more robust, each tuned for itself",
+                thesis="the presented IRC scheme has improved robustness over the existing IRC "
+                "schemes",
+                ours=diff >= 1e-3,
+                kind="trend",
+                detail=f"the two robust designs' feedback FRFs differ by {diff:.2g} (relative); "
+                "identical controllers cannot differ in robustness",
+            )
+        )
+    return claims
 
 
 def _claims(cmp: Any) -> str:
@@ -252,7 +380,7 @@ def build(ctx: ReportContext) -> Section:
             "&ldquo;almost the entire frequency range&rdquo;). The QFT loop is the thesis's "
             "C(G<sub>x</sub> + &Delta;), not the physical loop.</p>"
         )
-    parts.append("<h3>Against the thesis</h3><ul>")
+    parts.append("<h3>Findings</h3><ul>")
     parts.extend(f"<li>{html.escape(f)}</li>" for f in cmp.findings)
     parts.append("</ul>")
     parts.append(_claims(cmp))
@@ -290,4 +418,9 @@ def build(ctx: ReportContext) -> Section:
         f'<img src="{html.escape(fig1)}" alt="IRC comparison">'
         f'<img src="{html.escape(fig2)}" alt="chirp response">'
     )
-    return Section(title=TITLE, body_html="".join(parts), figures=(fig1, fig2))
+    return Section(
+        title=TITLE,
+        body_html="".join(parts),
+        figures=(fig1, fig2),
+        claims=tuple(thesis_claims(cmp)),
+    )

@@ -71,10 +71,11 @@ def test_quick_report_opens_with_the_summary_of_every_section(quick_report: Path
     assert [s.split(" — ")[0] for s in statuses] == recorded
     n_empty = sum(not sec["claims"] for sec in data["sections"])
     assert summary.count("no thesis numbers addressed") == n_empty
-    # the sections of this worktree all address the thesis (s04/s05 are being reworked)
+    # every section addresses the thesis
     with_claims = {sec["module"] for sec in data["sections"] if sec["claims"]}
     assert {"s01_shapes", "s02_fe_accuracy", "s03_prototypes", "s06_dynamics"} <= with_claims
     assert {"s07_workspace", "s08_redundancy", "s09_ema", "s11_chatter"} <= with_claims
+    assert {"s04_smartlink", "s05_control", "s10_pkm_link"} <= with_claims
 
 
 @pytest.mark.slow

@@ -94,3 +94,29 @@ def test_bad_arguments() -> None:
         compare_schemes(st, [])
     with pytest.raises(InputError, match="mu"):
         compare_schemes(st, mu=1e300)
+
+
+@pytest.mark.slow
+def test_qft_panel_ties_template_bound_and_loop_by_colour(cmp) -> None:  # type: ignore[no-untyped-def]
+    """The Nichols panel (Fig. 5.8): per drawn frequency the template, its robust-stability
+    bound and the nominal loop's point share one colour, and the loop line never jumps
+    across the chart (its phase is broken where it leaves (-360, 0])."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.colors import to_rgba
+
+    fig = cmp.plot()
+    ax = fig.axes[0]
+    lines = ax.get_lines()
+    points = [ln for ln in lines if ln.get_marker() == "."]
+    rings = [ln for ln in lines if ln.get_marker() == "o"]
+    assert len(points) == len(rings) >= 2
+    assert len({to_rgba(ln.get_color()) for ln in points}) == len(points)
+    for p, r in zip(points, rings, strict=True):
+        assert to_rgba(p.get_color()) == to_rgba(r.get_color())
+    (loop,) = [ln for ln in lines if ln.get_label() == "nominal QFT loop"]
+    ph = np.asarray(loop.get_xdata(), dtype=float)
+    seg = np.diff(ph)
+    assert np.all(np.abs(seg[np.isfinite(seg)]) <= 180.0)
+    assert np.nanmin(ph) > -360.0 and np.nanmax(ph) <= 0.0

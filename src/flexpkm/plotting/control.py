@@ -107,14 +107,7 @@ def plot_comparison(cmp: ControlComparison, fig: Any = None) -> Any:
     ax_n, ax_f, ax_s, ax_d = axes.ravel()
     last = cmp.designs[-1].controller.scheme
     q = cmp.qft[last]
-    plot_template(q.template, ax_n)
-    for j in _pick(q.rs_bounds.omega.shape[0], None):
-        ax_n.plot(q.rs_bounds.phase_deg, q.rs_bounds.hi_db[j], "-", lw=0.6, color="grey")
-        ax_n.plot(q.rs_bounds.phase_deg, q.rs_bounds.lo_db[j], "-", lw=0.6, color="grey")
-    ph = np.degrees(np.unwrap(np.angle(q.nominal_loop)))
-    ph = ph - 360.0 * np.ceil(ph[0] / 360.0)
-    ax_n.plot(ph, 20 * np.log10(np.abs(q.nominal_loop)), "k-", lw=1.2, label="nominal QFT loop")
-    ax_n.set_title(f"{last}: QFT templates, RS bounds (grey), QFT loop")
+    _qft_panel(ax_n, q, last)
     for d in cmp.designs:
         cv = d.evaluation.curves
         col = _COLORS.get(d.controller.scheme)
@@ -137,6 +130,48 @@ def plot_comparison(cmp: ControlComparison, fig: Any = None) -> Any:
         a.legend(fontsize=7)
         a.grid(True, alpha=0.3)
     return fig
+
+
+def _wrap_deg(phase: Any) -> Any:
+    """Phases [deg] into (-360, 0], the Nichols chart's window of the bounds."""
+    return np.asarray(phase) - 360.0 * np.ceil(np.asarray(phase) / 360.0)
+
+
+def _qft_panel(axis: Any, q: Any, scheme: str) -> None:
+    """Templates, robust-stability bounds and the nominal QFT loop, one colour per frequency.
+
+    At each of a few design frequencies the template (dots, nominal plant a star), its bound
+    (upper edge solid, lower edge dashed: the loop must lie outside the band between them)
+    and the nominal loop's value (a ringed dot) share a colour, so a reader sees at which
+    frequency the loop meets its bound.  The loop itself is a thin grey line, broken where
+    its phase leaves the chart's window instead of drawn across it.
+    """
+    ph_t, mag_t = q.template.nichols()
+    loop = np.asarray(q.nominal_loop)
+    ph_l = _wrap_deg(np.degrees(np.angle(loop)))
+    mag_l = 20 * np.log10(np.abs(loop))
+    jump = np.abs(np.diff(ph_l)) > 180.0
+    ph_line = np.insert(ph_l, np.flatnonzero(jump) + 1, np.nan)
+    mag_line = np.insert(mag_l, np.flatnonzero(jump) + 1, np.nan)
+    axis.plot(ph_line, mag_line, "-", lw=0.8, color="0.5", label="nominal QFT loop")
+    rs = q.rs_bounds
+    for n, j in enumerate(_pick(q.template.omega.shape[0], None)):
+        hz = q.template.omega[j] / 2 / np.pi
+        c = f"C{n % 10}"
+        axis.plot(ph_t[:, j], mag_t[:, j], ".", ms=3, color=c, label=f"{hz:.0f} Hz")
+        axis.plot(ph_t[q.template.nominal, j], mag_t[q.template.nominal, j], "*", color=c, ms=8)
+        axis.plot(rs.phase_deg, rs.hi_db[j], "-", lw=0.8, color=c)
+        lo = np.where(np.isfinite(rs.lo_db[j]), rs.lo_db[j], np.nan)
+        axis.plot(rs.phase_deg, lo, "--", lw=0.8, color=c)
+        axis.plot(ph_l[j], mag_l[j], "o", ms=7, color=c, mec="k", mew=1.0)
+    axis.set(xlabel="phase [deg]", ylabel="magnitude [dB]", xlim=(-360.0, 0.0))
+    axis.set_title(
+        f"{scheme}: QFT templates (· plants, * nominal), RS bounds\n"
+        "(upper —, lower --), nominal loop (○) per frequency",
+        fontsize=9,
+    )
+    axis.legend(fontsize=7, ncol=2, loc="best", framealpha=0.8)
+    axis.grid(True, alpha=0.3)
 
 
 def save_study_plot(study: Any, path: str | os.PathLike[str]) -> Path:

@@ -9,12 +9,18 @@
    the 4 kHz loop (ZOH, one-sample delay, Bessel filter); goal < 10 s.  Baseline: the same
    number of controller evaluations done per plant with python-control (c2d of plant and
    filter, feedback with the delayed discrete controller, frequency response on the same
-   number of points, closed-loop poles), measured on 20 plants and scaled.
+   number of points, closed-loop poles), measured on 20 plants and scaled.  The count is
+   the evaluations the optimiser computed (``n_computed``: a controller it asks for again
+   on the same grids comes from a memo, and a per-plant implementation could memoise them
+   as well).  The tuned design is compared with the one the implementation before the
+   speed-up chose (``tests/reference/robust_tuning_reference.json``, case ``bench_1000``).
 """
 
 from __future__ import annotations
 
+import json
 import time
+from pathlib import Path
 
 import numpy as np
 from _timing import best_time, report
@@ -111,7 +117,7 @@ def bench_robust_tuning() -> bool:
     t0 = time.perf_counter()
     design = tune_robust(box, "standard-irc", (1, 3), loop=loop, options=opts, template=tpl)
     t = time.perf_counter() - t0
-    n_eval = design.n_evaluations
+    n_eval = design.n_computed
     # the optimiser evaluates each candidate on ~2 x 49 band points, ~230 margin points
     # and ~150 low-frequency points per plant
     n_points = 430
@@ -136,7 +142,8 @@ def bench_robust_tuning() -> bool:
     t_one = best_time(per_plant, repeat=1) / n_base
     t_base = t_one * tpl.n_plants * n_eval
     ok = report(
-        f"robust tuning, sampled 4 kHz loop, 1000-plant set ({n_eval} controller evaluations)",
+        f"robust tuning, sampled 4 kHz loop, 1000-plant set ({n_eval} controller evaluations "
+        f"computed, {design.n_evaluations} asked for)",
         t,
         t_base,
         "per-plant python-control loop evaluation x the same evaluations (20 plants, scaled)",
@@ -148,7 +155,19 @@ def bench_robust_tuning() -> bool:
         f"{ev.worst(1)[0]:.2f} dB, stable for the {ev.family.n_plants} members checked: "
         f"{ev.sampled_stable}"
     )
-    return ok
+    ref_path = Path(__file__).parents[1] / "tests" / "reference" / "robust_tuning_reference.json"
+    ref = json.loads(ref_path.read_text())["bench_1000"]
+    gains = np.array(design.controller.feedback_gains)
+    d_gain = float(np.max(np.abs(gains - ref["feedback_gains"]) / np.maximum(np.abs(gains), 1.0)))
+    d_att = float(np.max(np.abs(np.asarray(ev.attenuation_db) - ref["attenuation_db"])))
+    d_rho = float(np.max(np.abs(np.asarray(ev.spectral_radius) - ref["spectral_radius"])))
+    same = d_gain <= 1e-9 and d_att <= 1e-9 and d_rho <= 1e-12
+    print(
+        f"   against the design before the speed-up: gains {d_gain:.1e} (relative), "
+        f"attenuations {d_att:.1e} dB, spectral radii {d_rho:.1e}: "
+        + ("the same" if same else "DIFFERENT")
+    )
+    return ok and same
 
 
 def main() -> bool:

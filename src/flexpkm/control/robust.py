@@ -55,7 +55,7 @@ D. Kraft, "A software package for sequential quadratic programming", DFVLR-FB 88
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -333,16 +333,29 @@ def _range_grid(
     return readonly(np.sort(np.concatenate([base, dense], axis=1), axis=1))
 
 
-def _parabolic(x: NDArray[Any], v: NDArray[Any], kind: str) -> NDArray[np.float64]:
-    """Extremum along the last axis: the grid extremum improved by the parabola through it
-    and its two neighbours (a smooth, cheap estimate for the optimiser)."""
+def _parabolic_at(
+    x: NDArray[Any],
+    v: NDArray[Any],
+    j: NDArray[Any],
+    kind: str,
+    transform: Callable[[NDArray[Any]], NDArray[Any]] | None = None,
+) -> NDArray[np.float64]:
+    """Extremum of each row of ``v (M, R, m)`` on the grids ``x (R, m)``: the grid extremum
+    ``j (M, R)`` improved by the parabola through it and its two neighbours (a smooth,
+    cheap estimate for the optimiser), on ``transform(v)`` if given (a monotone map, e.g.
+    to dB: ``j`` is then the extremum of ``v`` itself; only the three points are mapped)."""
     sgn = 1.0 if kind == "max" else -1.0
-    vv = sgn * v
-    m = v.shape[-1]
-    j = np.argmax(vv, axis=-1)
+    n_c, n_r, m = v.shape
     jc = np.clip(j, 1, m - 2)
-    x0, x1, x2 = (np.take_along_axis(x, (jc + k)[..., None], -1)[..., 0] for k in (-1, 0, 1))
-    y0, y1, y2 = (np.take_along_axis(vv, (jc + k)[..., None], -1)[..., 0] for k in (-1, 0, 1))
+    ci = np.arange(n_c)[:, None]
+    ri = np.arange(n_r)[None, :]
+
+    def val(k: NDArray[Any]) -> NDArray[Any]:
+        out: NDArray[Any] = v[ci, ri, k]
+        return sgn * (out if transform is None else transform(out))
+
+    x0, x1, x2 = (x[ri, jc + k] for k in (-1, 0, 1))
+    y0, y1, y2 = (val(jc + k) for k in (-1, 0, 1))
     with np.errstate(divide="ignore", invalid="ignore"):
         f01 = (y1 - y0) / (x1 - x0)
         f12 = (y2 - y1) / (x2 - x1)
@@ -350,8 +363,9 @@ def _parabolic(x: NDArray[Any], v: NDArray[Any], kind: str) -> NDArray[np.float6
         xv = 0.5 * (x0 + x1) - f01 / (2 * a)
         yv = y0 + f01 * (xv - x0) + a * (xv - x0) * (xv - x1)
     inner = (j == jc) & (a < 0) & (xv > x0) & (xv < x2) & np.isfinite(yv)
-    at_j = np.take_along_axis(vv, j[..., None], -1)[..., 0]
-    return sgn * np.where(inner, np.maximum(yv, y1), at_j)
+    at_j = np.where(j == jc, y1, val(j))
+    out: NDArray[np.float64] = sgn * np.where(inner, np.maximum(yv, y1), at_j)
+    return out
 
 
 def _pick(fam: ModalFamily, idx: Sequence[int]) -> ModalFamily:
@@ -388,14 +402,16 @@ class _Grids:
     pm_m: NDArray[Any]
     w_low: NDArray[Any]
     pm_low: NDArray[Any]
-    zi_band: NDArray[Any]  # z^-1 on the grids
-    zi_m: NDArray[Any]
-    zi_low: NDArray[Any]
-    lin_band: tuple[NDArray[Any], NDArray[Any]]  # (z^-nd P_m, z^-(nd+1) P_m) on the grids
-    lin_m: tuple[NDArray[Any], NDArray[Any]]
-    lin_low: tuple[NDArray[Any], NDArray[Any]]
-    py2_band: NDArray[Any]  # |P_y|^2
+    fast_band: _FastGrid  # the optimiser's data on the grids
+    fast_m: _FastGrid
+    fast_low: _FastGrid
+    memo: dict[tuple[Any, ...], dict[bytes, tuple[Any, ...]]] = field(default_factory=dict)
+    n_computed: int = 0  # controllers evaluated on these grids (memo misses)
+    exact_memo: dict[tuple[Any, ...], _Exact] = field(default_factory=dict)
 
+
+#: Controllers whose summaries a problem memo keeps.
+_MEMO_SIZE = 8192
 
 _GRID_CACHE: dict[tuple[Any, ...], tuple[ModalFamily, _Grids]] = {}
 
@@ -454,7 +470,7 @@ def _make_grids(
     wm = _range_grid(family, np.full(n, split), upper, o.n_margin)
     wl = _range_grid(family, 1e-3 * np.minimum(w_first, split), split, 40)
     zib, zim, zil = (np.exp(-1j * x * loop.T) for x in (wb, wm, wl))
-    pm_m, pm_l = sp.frf(wm)[0], sp.frf(wl)[0]
+    pm_m, pm_l = sp.frf_m(wm), sp.frf_m(wl)
     return _Grids(
         family=family,
         loop=loop,
@@ -472,22 +488,111 @@ def _make_grids(
         pm_m=pm_m,
         w_low=wl,
         pm_low=pm_l,
-        zi_band=zib,
-        zi_m=zim,
-        zi_low=zil,
-        lin_band=_lin(zib, pm.reshape(shape), loop.delay_samples),
-        lin_m=_lin(zim, pm_m, loop.delay_samples),
-        lin_low=_lin(zil, pm_l, loop.delay_samples),
-        py2_band=(py.real**2 + py.imag**2).reshape(shape),
+        fast_band=_fast_grid(wb, zib, pm.reshape(shape), loop.delay_samples, py.reshape(shape)),
+        fast_m=_fast_grid(wm[:, None, :], zim[:, None, :], pm_m[:, None, :], loop.delay_samples),
+        fast_low=_fast_grid(wl[:, None, :], zil[:, None, :], pm_l[:, None, :], loop.delay_samples),
     )
 
 
-def _lin(zi: NDArray[Any], pm: NDArray[Any], nd: int) -> tuple[NDArray[Any], NDArray[Any]]:
-    """``(z^-nd P_m, z^-(nd+1) P_m)``: with ``C = (b0 + b1 z^-1)/(1 + a1 z^-1)`` the return
-    difference is ``1 + L = (1 + a1 z^-1 - b0 A - b1 B) / (1 + a1 z^-1)``, linear in the
-    controller's coefficients."""
+@dataclass(frozen=True)
+class _FastGrid:
+    """One grid of the optimiser in real arithmetic, ``(N, R, m)`` each (``R`` rows per
+    plant: its target bands, or one): the frequencies, ``z^-1``, ``A = z^-nd P_m`` and
+    ``B = z^-1 A`` as real and imaginary parts (with ``C = (b0 + b1 z^-1)/(1 + a1 z^-1)``
+    the return difference is ``1 + L = (1 + a1 z^-1 - b0 A - b1 B) / (1 + a1 z^-1)``,
+    linear in the controller's coefficients), and ``|P_y|^2`` on the band grids."""
+
+    w: NDArray[Any]
+    zr: NDArray[Any]
+    zim: NDArray[Any]
+    ar: NDArray[Any]
+    ai: NDArray[Any]
+    br: NDArray[Any]
+    bi: NDArray[Any]
+    py2: NDArray[Any] | None = None
+
+
+def _fast_grid(
+    w: NDArray[Any], zi: NDArray[Any], pm: NDArray[Any], nd: int, py: NDArray[Any] | None = None
+) -> _FastGrid:
+    """:class:`_FastGrid` of the grid ``w`` with ``z^-1 = zi`` and ``P_m = pm``."""
     a = zi**nd * pm
-    return a, a * zi
+    bb = a * zi
+
+    def real(v: NDArray[Any]) -> NDArray[Any]:
+        return readonly(np.ascontiguousarray(v))
+
+    return _FastGrid(
+        w=real(w),
+        zr=real(zi.real),
+        zim=real(zi.imag),
+        ar=real(a.real),
+        ai=real(a.imag),
+        br=real(bb.real),
+        bi=real(bb.imag),
+        py2=None if py is None else real(py.real**2 + py.imag**2),
+    )
+
+
+#: Grid values per work block of :func:`_fast_coeffs` (its temporaries stay in cache).
+_BLOCK = 1 << 15
+
+
+def _fast_extrema(
+    fg: _FastGrid, b0: NDArray[Any], b1: NDArray[Any], a1: NDArray[Any]
+) -> NDArray[np.float64]:
+    """The parabolic extremum (:func:`_parabolic_at`) of every row of one grid for the
+    controllers ``(M,)``, ``(M, N, R)``: the maximum of the closed-loop ``|P_y S|`` in dB
+    on a band grid, else the minimum of ``|1 + L|^2``.
+
+    With ``n = 1 + a1 z^-1`` and ``d = n - b0 A - b1 B``: ``|P_y S|^2 = |P_y|^2 |n|^2 /
+    |d|^2`` and ``|1 + L|^2 = |d|^2 / |n|^2``, evaluated in real arithmetic block by block
+    of plants (the operations of the complex expressions, in the same order)."""
+    n_c = b0.size
+    n, n_r, m = fg.w.shape
+    out = np.empty((n_c, n, n_r))
+    c = max(1, _BLOCK // (n_c * n_r * m))
+    shape = (n_c, min(c, n), n_r, m)
+    nr, ni, dr, di, tmp = (np.empty(shape) for _ in range(5))
+    ex = (slice(None), None, None, None)
+    a1e, b0e, b1e = a1[ex], b0[ex], b1[ex]
+    py2 = fg.py2
+    for i0 in range(0, n, c):
+        sl = slice(i0, min(i0 + c, n))
+        k = sl.stop - i0
+        nr_, ni_, dr_, di_, t_ = (v[:, :k] for v in (nr, ni, dr, di, tmp))
+        np.multiply(a1e, fg.zr[sl], out=nr_)
+        np.add(nr_, 1.0, out=nr_)
+        np.multiply(a1e, fg.zim[sl], out=ni_)
+        np.multiply(b0e, fg.ar[sl], out=t_)
+        np.subtract(nr_, t_, out=dr_)
+        np.multiply(b1e, fg.br[sl], out=t_)
+        np.subtract(dr_, t_, out=dr_)
+        np.multiply(b0e, fg.ai[sl], out=t_)
+        np.subtract(ni_, t_, out=di_)
+        np.multiply(b1e, fg.bi[sl], out=t_)
+        np.subtract(di_, t_, out=di_)
+        # |n|^2 into nr_, |d|^2 into dr_
+        np.multiply(nr_, nr_, out=nr_)
+        np.multiply(ni_, ni_, out=ni_)
+        np.add(nr_, ni_, out=nr_)
+        np.multiply(dr_, dr_, out=dr_)
+        np.multiply(di_, di_, out=di_)
+        np.add(dr_, di_, out=dr_)
+        if py2 is not None:
+            np.multiply(py2[sl], nr_, out=t_)
+            np.divide(t_, dr_, out=t_)
+        else:
+            np.divide(dr_, nr_, out=t_)
+        q = t_.reshape(n_c, k * n_r, m)
+        xw = fg.w[sl].reshape(k * n_r, m)
+        if py2 is not None:
+            j = np.argmax(q, axis=-1)
+            ext = _parabolic_at(xw, q, j, "max", lambda y: 10 * np.log10(y))
+        else:
+            ext = _parabolic_at(xw, q, np.argmin(q, axis=-1), "min")
+        out[:, sl] = ext.reshape(n_c, k, n_r)
+    return out
 
 
 def _fast(gr: _Grids, dctrl: DiscreteController) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any]]:
@@ -503,23 +608,11 @@ def _fast_coeffs(
     gr: _Grids, b0: NDArray[Any], b1: NDArray[Any], a1: NDArray[Any]
 ) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any]]:
     """Estimates for controllers ``C = (b0 + b1 z^-1)/(1 + a1 z^-1)`` ``(M,)`` at once:
-    ``(M, N, nt)``, ``(M, N)``, ``(M, N)`` (products and sums only, see :func:`_lin`)."""
-
-    def parts(zi: NDArray[Any], lin: tuple[NDArray[Any], NDArray[Any]]) -> tuple[Any, Any]:
-        ex = (slice(None),) + (None,) * zi.ndim
-        num = 1.0 + a1[ex] * zi[None]
-        den = num - b0[ex] * lin[0][None] - b1[ex] * lin[1][None]
-        return num.real**2 + num.imag**2, den.real**2 + den.imag**2
-
-    n2, d2 = parts(gr.zi_band, gr.lin_band)
-    cl = 10 * np.log10(gr.py2_band[None] * n2 / d2)
-    att = gr.ol_db[None] - _parabolic(np.broadcast_to(gr.w_band, cl.shape), cl, "max")
-    n2, d2 = parts(gr.zi_m, gr.lin_m)
-    r2 = d2 / n2
-    mm = np.sqrt(np.maximum(_parabolic(np.broadcast_to(gr.w_m, r2.shape), r2, "min"), 0.0))
-    n2, d2 = parts(gr.zi_low, gr.lin_low)
-    rl2 = d2 / n2
-    ml = np.sqrt(np.maximum(_parabolic(np.broadcast_to(gr.w_low, rl2.shape), rl2, "min"), 0.0))
+    ``(M, N, nt)``, ``(M, N)``, ``(M, N)`` (products and sums only, see :class:`_FastGrid`)."""
+    b0, b1, a1 = (np.asarray(v, dtype=float).reshape(-1) for v in (b0, b1, a1))
+    att = gr.ol_db[None] - _fast_extrema(gr.fast_band, b0, b1, a1)
+    mm = np.sqrt(np.maximum(_fast_extrema(gr.fast_m, b0, b1, a1)[..., 0], 0.0))
+    ml = np.sqrt(np.maximum(_fast_extrema(gr.fast_low, b0, b1, a1)[..., 0], 0.0))
     return att, mm, ml
 
 
@@ -539,7 +632,21 @@ class _Exact:
 
 
 def _exact(gr: _Grids, ctrl: IRCController, dctrl: DiscreteController) -> _Exact:
-    """Exact (refined) attenuations and margins of every plant of the grids' family."""
+    """Exact (refined) attenuations and margins of every plant of the grids' family
+    (memoised on the grids for the last few controllers: the tuning's confirmation of its
+    final design is the evaluation's)."""
+    key = (ctrl, np.asarray(dctrl.b).tobytes(), np.asarray(dctrl.a).tobytes(), dctrl.fs_hz)
+    hit = gr.exact_memo.get(key)
+    if hit is None:
+        hit = _exact_eval(gr, ctrl, dctrl)
+        if len(gr.exact_memo) >= 4:
+            gr.exact_memo.pop(next(iter(gr.exact_memo)))
+        gr.exact_memo[key] = hit
+    return hit
+
+
+def _exact_eval(gr: _Grids, ctrl: IRCController, dctrl: DiscreteController) -> _Exact:
+    """:func:`_exact` computed."""
     n, nt = gr.family.n_plants, len(gr.targets)
     nd = gr.loop.delay_samples
     sp = gr.sp
@@ -558,7 +665,7 @@ def _exact(gr: _Grids, ctrl: IRCController, dctrl: DiscreteController) -> _Exact
     pkc, _ = refine_extrema(cl_c, wb2, cl_c(rows, wb2))
 
     def mm(rows_: NDArray[np.int_], w: NDArray[Any]) -> NDArray[Any]:
-        return np.abs(1.0 - controller_frf(dctrl, w, nd) * sp.frf(w, rows_)[0])
+        return np.abs(1.0 - controller_frf(dctrl, w, nd) * sp.frf_m(w, rows_))
 
     r = np.arange(n)
     m_hi, _ = refine_extrema(mm, gr.w_m, mm(r, gr.w_m), kind="min")
@@ -1043,6 +1150,10 @@ class RobustDesign:
         Template enlargements.
     n_evaluations : int
         Controller evaluations of the optimiser.
+    n_computed : int
+        How many of them were computed: a controller evaluated again on the same grids
+        (the coarse grid screened for each target mode, a compass poll point visited
+        before) is taken from a memo.
     notes : tuple of str
     tuned_modes : tuple of int
         The modes whose worst case was maximised (the others capped).
@@ -1058,6 +1169,7 @@ class RobustDesign:
     objective_db: float
     rounds: int
     n_evaluations: int
+    n_computed: int = 0
     notes: tuple[str, ...] = ()
     tuned_modes: tuple[int, ...] = ()
     joint_db: float = float("nan")
@@ -1110,42 +1222,49 @@ class _Problem:
         lo = [np.log(1e-3 * o.lambda_max), np.log(0.02 * w1), k_min]
         hi = [np.log(o.lambda_max), np.log(min(50.0 * w_hi, 0.4 * gr.loop.nyquist)), _LOG_KG_MAX]
         self.lb, self.ub = np.array(lo[:n]), np.array(hi[:n])
-        self._cache: dict[bytes, tuple[NDArray[Any], ...]] = {}
+        # per-controller summaries, shared by every problem on these grids (tune_robust
+        # screens the same coarse grid for each target mode and for all of them)
+        self._memo = gr.memo.setdefault((scheme, g0, o.method), {})
 
     def batch(self, u: NDArray[Any]) -> tuple[NDArray[Any], ...]:
-        """Estimates of the controllers ``u (M, n)`` and their nominal spectral radius."""
+        """Estimates of the controllers ``u (M, n)``: the worst case over the grids' plants
+        of each target's attenuation ``(M, nt)``, of the two modulus margins ``(M,)``, and
+        the nominal spectral radius ``(M,)``.  A controller already evaluated on these
+        grids is not evaluated again (the same numbers, from the memo)."""
+        u = np.asarray(u, dtype=float)
         self.n_eval += u.shape[0]
-        K, k, p = _gains(self.scheme, u, self.g0)
-        att, mm, ml = _fast_batch(self.gr, self.o.method, K, k, p)
-        return att, mm, ml, _nominal_radius(self.gr, self.o.method, K, k, p)
-
-    def values(self, u: NDArray[Any]) -> tuple[NDArray[Any], ...]:
-        key = np.asarray(u, dtype=float).tobytes()
-        hit = self._cache.get(key)
-        if hit is None:
-            hit = tuple(v[0] for v in self.batch(np.asarray(u, dtype=float)[None, :]))
-            if len(self._cache) > 4096:
-                self._cache.clear()
-            self._cache[key] = hit
-        return hit
+        keys = [row.tobytes() for row in u]
+        got = {k: self._memo[k] for k in keys if k in self._memo}
+        new = list(dict.fromkeys(k for k in keys if k not in got))
+        if new:
+            rows = np.array([keys.index(k) for k in new])
+            K, k, p = _gains(self.scheme, u[rows], self.g0)
+            att, mm, ml = _fast_batch(self.gr, self.o.method, K, k, p)
+            rho = _nominal_radius(self.gr, self.o.method, K, k, p)
+            summ = (np.min(att, axis=1), np.min(mm, axis=1), np.min(ml, axis=1), rho)
+            if len(self._memo) + len(new) > _MEMO_SIZE:
+                self._memo.clear()
+            for i, key in enumerate(new):
+                got[key] = self._memo[key] = tuple(v[i] for v in summ)
+            self.gr.n_computed += len(new)
+        return tuple(np.array([got[k][q] for k in keys]) for q in range(4))
 
     def score(self, att: Any, mm: Any, ml: Any, rho: Any) -> tuple[NDArray[Any], NDArray[Any]]:
-        """Objective and feasibility of estimates with a leading controller axis."""
+        """Objective and feasibility of the summaries of :meth:`batch` (a minimum over the
+        plants is below a bound iff some plant is)."""
         o = self.o
-        obj = np.min(att[..., self.obj], axis=(-2, -1)) if self.obj else np.zeros(att.shape[0])
-        ok = np.all(mm >= o.modulus_margin * (1 - 1e-6), axis=-1)
-        ok &= np.all(ml >= self.m_low * (1 - 1e-6), axis=-1)
+        obj = np.min(att[:, self.obj], axis=-1) if self.obj else np.zeros(att.shape[0])
+        ok = mm >= o.modulus_margin * (1 - 1e-6)
+        ok &= ml >= self.m_low * (1 - 1e-6)
         ok &= rho < 1.0 - 1e-9
         if self.cap:
-            ok &= np.all(att[..., self.cap] >= -o.max_amplification_db - 1e-5, axis=(-2, -1))
+            ok &= np.all(att[:, self.cap] >= -o.max_amplification_db - 1e-5, axis=-1)
         return obj, ok
 
     def evaluate(self, u: NDArray[Any]) -> tuple[NDArray[Any], NDArray[Any]]:
-        """Objective and feasibility of the points ``u (M, n)`` (batched; a batch holds about
-        two million grid values)."""
-        gr = self.gr
-        size = gr.w_band[0].size + gr.w_m.shape[1] + gr.w_low.shape[1]
-        step = max(1, min(24, int(2e6 // (gr.family.n_plants * size))))
+        """Objective and feasibility of the points ``u (M, n)`` (in batches of 64: the grids
+        are worked through block by block, so a batch's memory is its results')."""
+        step = 64
         objs, oks = [], []
         for j in range(0, u.shape[0], step):
             ob, ok = self.score(*self.batch(u[j : j + step]))
@@ -1310,6 +1429,7 @@ def tune_robust(
     template.require_collocated("tune_robust")
     n_eval = 0
     gr = _grids(template, lp, targets, o)
+    used = {id(gr): (gr, gr.n_computed)}  # grids the optimiser ran on, their memo misses
     best_alone: dict[int, float] = {}
     alone_x: list[NDArray[Any]] = []
     for m in targets:
@@ -1365,6 +1485,7 @@ def tune_robust(
         add = [int(i) for i in np.argsort(key, kind="stable")[: min(16, int(np.sum(bad)))]]
         template = template.concatenate(_pick(fam_c, add))
         gr = _grids(template, lp, targets, o)
+        used.setdefault(id(gr), (gr, gr.n_computed))
         x, v, ne = _optimise(gr, scheme, g0, o, objective, capped, [x, *alone_x])
         n_eval += ne
     if passed:
@@ -1394,6 +1515,7 @@ def tune_robust(
         objective_db=float(v),
         rounds=rounds,
         n_evaluations=n_eval,
+        n_computed=sum(g.n_computed - c0 for g, c0 in used.values()),
         notes=tuple(notes),
         tuned_modes=tuple(objective),
         joint_db=joint_db,

@@ -204,6 +204,23 @@ class SampledPlants:
         -------
         P_m, P_y : ndarray, shape (n_rows, n_freq), complex
         """
+        inv, idx = self._resolvent(omega, rows)
+        pm = np.einsum("rfk,rk->rf", inv, self.gain_m[idx]) + self.direct_m[idx][:, None]
+        py = np.einsum("rfk,rk->rf", inv, self.gain_y[idx]) + self.direct_y[idx][:, None]
+        return pm, py
+
+    def frf_m(self, omega: ArrayLike, rows: ArrayLike | None = None) -> NDArray[np.complex128]:
+        """``P_m`` alone (:meth:`frf`'s first result, the same numbers)."""
+        inv, idx = self._resolvent(omega, rows)
+        out: NDArray[np.complex128] = (
+            np.einsum("rfk,rk->rf", inv, self.gain_m[idx]) + self.direct_m[idx][:, None]
+        )
+        return out
+
+    def _resolvent(
+        self, omega: ArrayLike, rows: ArrayLike | None
+    ) -> tuple[NDArray[np.complex128], NDArray[np.int_]]:
+        """``1 / (z - lambda_k)`` of the plants ``rows`` at their frequencies, (r, f, k)."""
         w = np.asarray(omega, dtype=float)
         idx = np.arange(self.n_plants) if rows is None else np.asarray(rows, dtype=int)
         if w.ndim == 1:
@@ -211,10 +228,8 @@ class SampledPlants:
         if w.ndim != 2 or w.shape[0] != idx.size:
             raise InputError(f"omega must have shape (n_freq,) or ({idx.size}, n_freq)")
         z = self._z(w)[:, :, None]
-        inv = 1.0 / (z - self.poles[idx][:, None, :])
-        pm = np.einsum("rfk,rk->rf", inv, self.gain_m[idx]) + self.direct_m[idx][:, None]
-        py = np.einsum("rfk,rk->rf", inv, self.gain_y[idx]) + self.direct_y[idx][:, None]
-        return pm, py
+        inv: NDArray[np.complex128] = 1.0 / (z - self.poles[idx][:, None, :])
+        return inv, idx
 
     def real_realisation(
         self, i: int

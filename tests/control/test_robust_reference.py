@@ -80,10 +80,11 @@ def test_fast_estimates_are_the_complex_loop() -> None:
             ret = 1.0 - controller_frf(d, w, loop.delay_samples) * pm
             if fg.py2 is not None:
                 q = (np.abs(py / ret) ** 2).reshape(1, n * n_r, m)
-                want = r._parabolic_at(fg.w.reshape(-1, m), q, np.argmax(q, -1), "max",
-                                       lambda y: 10 * np.log10(y))  # fmt: skip
+                j = np.argmax(q, -1)
+                want = r._parabola(fg.w.reshape(-1, m), r._gather(q, j), j, "max", r._db_power)
                 np.testing.assert_allclose(got[i].ravel(), want.ravel(), rtol=0, atol=1e-9)
             else:
                 q = (np.abs(ret) ** 2).reshape(1, n, m)
-                want = r._parabolic_at(fg.w.reshape(-1, m), q, np.argmin(q, -1), "min")
+                j = np.argmin(q, -1)
+                want = r._parabola(fg.w.reshape(-1, m), r._gather(q, j), j, "min")
                 np.testing.assert_allclose(got[i] ** 2, np.maximum(want.ravel(), 0.0), rtol=1e-9)

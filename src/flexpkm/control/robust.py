@@ -333,29 +333,34 @@ def _range_grid(
     return readonly(np.sort(np.concatenate([base, dense], axis=1), axis=1))
 
 
-def _parabolic_at(
-    x: NDArray[Any],
-    v: NDArray[Any],
-    j: NDArray[Any],
-    kind: str,
-    transform: Callable[[NDArray[Any]], NDArray[Any]] | None = None,
-) -> NDArray[np.float64]:
-    """Extremum of each row of ``v (M, R, m)`` on the grids ``x (R, m)``: the grid extremum
-    ``j (M, R)`` improved by the parabola through it and its two neighbours (a smooth,
-    cheap estimate for the optimiser), on ``transform(v)`` if given (a monotone map, e.g.
-    to dB: ``j`` is then the extremum of ``v`` itself; only the three points are mapped)."""
-    sgn = 1.0 if kind == "max" else -1.0
+def _gather(v: NDArray[Any], j: NDArray[Any]) -> NDArray[Any]:
+    """``v (M, R, m)`` at ``jc - 1, jc, jc + 1`` (``jc = clip(j, 1, m - 2)``) and at ``j``
+    of each row: ``(4, M, R)`` (what :func:`_parabola` needs)."""
     n_c, n_r, m = v.shape
     jc = np.clip(j, 1, m - 2)
     ci = np.arange(n_c)[:, None]
     ri = np.arange(n_r)[None, :]
+    return np.stack([v[ci, ri, jc - 1], v[ci, ri, jc], v[ci, ri, jc + 1], v[ci, ri, j]])
 
-    def val(k: NDArray[Any]) -> NDArray[Any]:
-        out: NDArray[Any] = v[ci, ri, k]
-        return sgn * (out if transform is None else transform(out))
 
+def _parabola(
+    x: NDArray[Any],
+    y: NDArray[Any],
+    j: NDArray[Any],
+    kind: str,
+    transform: Callable[[NDArray[Any]], NDArray[Any]] | None = None,
+) -> NDArray[np.float64]:
+    """Extremum of each row of a gridded function on the grids ``x (R, m)``: the grid
+    extremum ``j (M, R)`` improved by the parabola through it and its two neighbours (a
+    smooth, cheap estimate for the optimiser), from the values :func:`_gather` took,
+    ``y (4, M, R)``, mapped by ``transform`` if given (a monotone map, e.g. to dB: ``j``
+    is then the extremum of the unmapped values; only these points are mapped)."""
+    sgn = 1.0 if kind == "max" else -1.0
+    m = x.shape[1]
+    jc = np.clip(j, 1, m - 2)
+    ri = np.arange(x.shape[0])[None, :]
     x0, x1, x2 = (x[ri, jc + k] for k in (-1, 0, 1))
-    y0, y1, y2 = (val(jc + k) for k in (-1, 0, 1))
+    y0, y1, y2, yj = sgn * (y if transform is None else transform(y))
     with np.errstate(divide="ignore", invalid="ignore"):
         f01 = (y1 - y0) / (x1 - x0)
         f12 = (y2 - y1) / (x2 - x1)
@@ -363,8 +368,14 @@ def _parabolic_at(
         xv = 0.5 * (x0 + x1) - f01 / (2 * a)
         yv = y0 + f01 * (xv - x0) + a * (xv - x0) * (xv - x1)
     inner = (j == jc) & (a < 0) & (xv > x0) & (xv < x2) & np.isfinite(yv)
-    at_j = np.where(j == jc, y1, val(j))
+    at_j = np.where(j == jc, y1, yj)
     out: NDArray[np.float64] = sgn * np.where(inner, np.maximum(yv, y1), at_j)
+    return out
+
+
+def _db_power(y: NDArray[Any]) -> NDArray[Any]:
+    """``10 log10 y`` (a power ratio in dB)."""
+    out: NDArray[Any] = 10 * np.log10(y)
     return out
 
 
@@ -541,7 +552,7 @@ _BLOCK = 1 << 15
 def _fast_extrema(
     fg: _FastGrid, b0: NDArray[Any], b1: NDArray[Any], a1: NDArray[Any]
 ) -> NDArray[np.float64]:
-    """The parabolic extremum (:func:`_parabolic_at`) of every row of one grid for the
+    """The parabolic extremum (:func:`_parabola`) of every row of one grid for the
     controllers ``(M,)``, ``(M, N, R)``: the maximum of the closed-loop ``|P_y S|`` in dB
     on a band grid, else the minimum of ``|1 + L|^2``.
 
@@ -550,7 +561,8 @@ def _fast_extrema(
     of plants (the operations of the complex expressions, in the same order)."""
     n_c = b0.size
     n, n_r, m = fg.w.shape
-    out = np.empty((n_c, n, n_r))
+    jj = np.empty((n_c, n * n_r), dtype=np.intp)  # each row's grid extremum
+    yy = np.empty((4, n_c, n * n_r))  # and the values the parabola needs
     c = max(1, _BLOCK // (n_c * n_r * m))
     shape = (n_c, min(c, n), n_r, m)
     nr, ni, dr, di, tmp = (np.empty(shape) for _ in range(5))
@@ -585,14 +597,15 @@ def _fast_extrema(
         else:
             np.divide(dr_, nr_, out=t_)
         q = t_.reshape(n_c, k * n_r, m)
-        xw = fg.w[sl].reshape(k * n_r, m)
-        if py2 is not None:
-            j = np.argmax(q, axis=-1)
-            ext = _parabolic_at(xw, q, j, "max", lambda y: 10 * np.log10(y))
-        else:
-            ext = _parabolic_at(xw, q, np.argmin(q, axis=-1), "min")
-        out[:, sl] = ext.reshape(n_c, k, n_r)
-    return out
+        j = np.argmax(q, axis=-1) if py2 is not None else np.argmin(q, axis=-1)
+        rows = slice(i0 * n_r, (i0 + k) * n_r)
+        jj[:, rows] = j
+        yy[:, :, rows] = _gather(q, j)
+    if py2 is not None:
+        out = _parabola(fg.w.reshape(n * n_r, m), yy, jj, "max", _db_power)
+    else:
+        out = _parabola(fg.w.reshape(n * n_r, m), yy, jj, "min")
+    return out.reshape(n_c, n, n_r)
 
 
 def _fast(gr: _Grids, dctrl: DiscreteController) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any]]:

@@ -13,6 +13,7 @@ import sys
 
 import typer
 
+from flexpkm._cli._output import print_json_error
 from flexpkm.errors import FlexpkmError
 
 app = typer.Typer(
@@ -22,7 +23,28 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    # Plain help text: rich markup would eat every "[deg]", "[m]" and "[default: ...]"
+    # and turn ":a:" of "linspace:a:b:n" into an emoji.
+    rich_markup_mode=None,
 )
+
+
+def _version(value: bool) -> None:
+    if value:
+        from flexpkm import __version__
+
+        typer.echo(f"flexpkm {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", help="Print the version and exit.", callback=_version, is_eager=True
+    ),
+) -> None:
+    """Structural dynamics, dynamic stiffness and vibration control of PKMs with flexible
+    links (SI units; Hz only where an option says so)."""
 
 
 def _register_all() -> None:
@@ -61,6 +83,8 @@ def main(argv: list[str] | None = None) -> None:
     try:
         rv = app(args=args, prog_name="flexpkm", standalone_mode=False)
     except FlexpkmError as exc:
+        if "--json" in args:
+            print_json_error(str(exc))
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)
     except typer.Abort:
@@ -72,7 +96,10 @@ def main(argv: list[str] | None = None) -> None:
             # a bare group (``flexpkm``, ``flexpkm model``): its help, as before
             typer.echo(ctx.get_help(), err=True)
             sys.exit(2)
-        typer.echo(_usage_line(exc), err=True)
+        line = _usage_line(exc)
+        if "--json" in args:
+            print_json_error(line.removeprefix("error: "))
+        typer.echo(line, err=True)
         sys.exit(int(getattr(exc, "exit_code", 2)))
     # non-standalone mode returns the exit code of typer.Exit, else the command's value
     sys.exit(rv if isinstance(rv, int) and not isinstance(rv, bool) else 0)

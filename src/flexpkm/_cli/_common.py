@@ -10,15 +10,13 @@ from __future__ import annotations
 
 import functools
 import inspect
-import json
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Annotated, Any, TypeVar
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn, TypeVar
 
 import typer
 
-from flexpkm._io import to_jsonable
+from flexpkm._cli._output import print_json, print_json_error
 from flexpkm.errors import FlexpkmError, InputError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -45,14 +43,14 @@ JointsOption = Annotated[
     str | None,
     typer.Option(
         "--joints",
-        help=r"Actuated joints theta1 \[deg],q1 \[m],theta2,q2,... instead of --config.",
+        help="Actuated joints theta1 [deg],q1 [m],theta2,q2,... instead of --config.",
     ),
 ]
 PoseOption = Annotated[
     str | None,
     typer.Option(
         "--pose",
-        help=r"Tool-tip pose x,y,z \[m],a,b,c \[deg] instead of --config (c = roll about the "
+        help="Tool-tip pose x,y,z [m],a,b,c [deg] instead of --config (c = roll about the "
         "tool axis, explicit; 3 values x,y,z for a 3-axis machine).",
     ),
 ]
@@ -73,29 +71,23 @@ def handle_errors(func: F) -> F:
         try:
             return func(*args, **kwargs)
         except FlexpkmError as exc:
-            typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(code=2) from None
+            fail(str(exc), json_out=bool(kwargs.get("json_out")))
         except OSError as exc:
             where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
-            typer.echo(f"error: cannot access{where}: {exc.strerror or exc}", err=True)
-            raise typer.Exit(code=2) from None
+            fail(
+                f"cannot access{where}: {exc.strerror or exc}",
+                json_out=bool(kwargs.get("json_out")),
+            )
 
     return wrapper  # type: ignore[return-value]
 
 
-def print_json(obj: Any) -> None:
-    """Print ``obj`` as JSON on stdout (numpy values converted, NaN/inf as strings)."""
-
-    def fix(x: Any) -> Any:
-        if isinstance(x, float) and (x != x or x in (float("inf"), float("-inf"))):
-            return str(x)
-        if isinstance(x, dict):
-            return {k: fix(v) for k, v in x.items()}
-        if isinstance(x, list):
-            return [fix(v) for v in x]
-        return x
-
-    sys.stdout.write(json.dumps(fix(to_jsonable(obj)), indent=2) + "\n")
+def fail(message: str, *, json_out: bool = False) -> NoReturn:
+    """Exit 2 with ``error: message`` on stderr (and the JSON error object with --json)."""
+    if json_out:
+        print_json_error(message)
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code=2)
 
 
 #: Most values a ``logspace:``/``linspace:`` option may ask for (a typo such as

@@ -1,0 +1,227 @@
+"""What the CLI prints: JSON documents, tables that stay readable at any width, progress.
+
+* JSON (``--json``): every command prints ONE object (never a bare list), with
+  ``"schema_version"`` first; non-finite numbers are ``null`` (JSON has no infinity) and
+  the document says in a ``*_note`` key what a ``null`` stands for where it matters.
+  With ``--json`` an error is also printed as ``{"schema_version": ..., "error": ...}``
+  on stdout, besides the one line on stderr.  The schemas are in ``docs/schemas/``.
+* Tables: rendered by rich when they fit the console; otherwise (a pipe at 80 columns,
+  a narrow terminal) as one block of ``column: value`` lines per row, so that no number
+  is ever cut.
+* Progress: on stderr, a rich bar on a terminal; elsewhere (a log, a pipe) one line every
+  few seconds with the count, the rate and the time left, so a long run never looks dead.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import threading
+import time
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from types import TracebackType
+from typing import Any
+
+from rich.console import Console
+from rich.measure import Measurement
+from rich.table import Table
+
+from flexpkm._io import to_jsonable
+
+#: Version of the JSON documents the commands print (``docs/schemas/``).
+JSON_SCHEMA_VERSION = 1
+
+
+def json_ready(obj: Any) -> Any:
+    """``obj`` as plain JSON data: numpy converted, NaN and +-inf as ``None``."""
+
+    def fix(x: Any) -> Any:
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {str(k): fix(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [fix(v) for v in x]
+        return x
+
+    return fix(to_jsonable(obj))
+
+
+def json_document(payload: Mapping[str, Any]) -> dict[str, Any]:
+    """The printed document: ``{"schema_version": ..., **payload}`` (JSON-ready)."""
+    if not isinstance(payload, Mapping):
+        raise TypeError(f"a command's JSON is one object, got {type(payload).__name__}")
+    body = json_ready(dict(payload))
+    body.pop("schema_version", None)
+    return {"schema_version": JSON_SCHEMA_VERSION, **body}
+
+
+def print_json(payload: Mapping[str, Any]) -> None:
+    """Print a command's JSON document on stdout (see :func:`json_document`)."""
+    sys.stdout.write(json.dumps(json_document(payload), indent=2, allow_nan=False) + "\n")
+
+
+def print_json_error(message: str) -> None:
+    """The JSON form of an error (printed on stdout with ``--json``, next to stderr's line)."""
+    sys.stdout.write(
+        json.dumps({"schema_version": JSON_SCHEMA_VERSION, "error": message}, indent=2) + "\n"
+    )
+
+
+def print_table(
+    title: str,
+    columns: Sequence[str],
+    rows: Sequence[Sequence[str]],
+    *,
+    console: Console | None = None,
+) -> None:
+    """Print a table on stdout, whole numbers guaranteed at any width.
+
+    Parameters
+    ----------
+    title : str
+        Table title.
+    columns : sequence of str
+        Column headers (with units, e.g. ``"freq [Hz]"``).
+    rows : sequence of sequence of str
+        Cells, already formatted.
+    console : rich Console, optional
+        Where to print (default: stdout).
+    """
+    con = console if console is not None else Console()
+    table = Table(title=title)
+    for col in columns:
+        table.add_column(col, overflow="fold", no_wrap=True)
+    for row in rows:
+        if len(row) != len(columns):  # pragma: no cover - a programming error
+            raise ValueError(f"row of {len(row)} cells for {len(columns)} columns")
+        table.add_row(*row)
+    need = Measurement.get(con, con.options, table).maximum
+    if need <= con.width:
+        con.print(table)
+        return
+    # Too wide: one record per row, "column: value", never cut.
+    out = [title] if title else []
+    for i, row in enumerate(rows, start=1):
+        out.append(f"-- row {i}")
+        out.extend(f"  {c}: {v}" for c, v in zip(columns, row, strict=True))
+    con.print("\n".join(out), soft_wrap=True, highlight=False, markup=False)
+
+
+def _stderr() -> Console:
+    return Console(stderr=True)
+
+
+class Progress:
+    """Progress of ``total`` steps on stderr (a bar on a terminal, periodic lines elsewhere).
+
+    Use as a context manager and call :meth:`advance` after each step.
+    """
+
+    def __init__(self, description: str, total: int, *, interval_s: float = 3.0) -> None:
+        self.description = description
+        self.total = max(int(total), 0)
+        self.done = 0
+        self.interval_s = float(interval_s)
+        self._console = _stderr()
+        self._t0 = 0.0
+        self._last = 0.0
+        self._bar: Any = None
+        self._task: Any = None
+
+    def __enter__(self) -> Progress:
+        self._t0 = self._last = time.perf_counter()
+        if self._console.is_terminal:
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                TextColumn,
+                TimeRemainingColumn,
+            )
+            from rich.progress import Progress as RichProgress
+
+            self._bar = RichProgress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TextColumn("{task.fields[rate]}"),
+                TimeRemainingColumn(),
+                console=self._console,
+                transient=True,
+            )
+            self._bar.__enter__()
+            self._task = self._bar.add_task(self.description, total=self.total, rate="")
+        return self
+
+    def _rate(self) -> tuple[float, float]:
+        dt = max(time.perf_counter() - self._t0, 1e-9)
+        rate = self.done / dt
+        left = (self.total - self.done) / rate if rate > 0 else math.inf
+        return rate, left
+
+    def advance(self, n: int = 1) -> None:
+        """Record ``n`` more finished steps."""
+        self.done += int(n)
+        rate, left = self._rate()
+        if self._bar is not None:
+            self._bar.update(self._task, completed=self.done, rate=f"{rate:.3g}/s")
+            return
+        now = time.perf_counter()
+        if now - self._last >= self.interval_s and self.done < self.total:
+            self._last = now
+            eta = f"{left:.0f} s left" if math.isfinite(left) else "time left unknown"
+            self._console.print(
+                f"{self.description}: {self.done}/{self.total} ({rate:.3g}/s, {eta})",
+                highlight=False,
+                markup=False,
+            )
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        if self._bar is not None:
+            self._bar.__exit__(exc_type, exc, tb)
+        elapsed = time.perf_counter() - self._t0
+        if exc_type is None and elapsed >= self.interval_s:
+            self._console.print(
+                f"{self.description}: {self.done}/{self.total} done in {elapsed:.1f} s",
+                highlight=False,
+                markup=False,
+            )
+
+
+@contextmanager
+def busy(description: str, *, interval_s: float = 3.0) -> Iterator[None]:
+    """A step of unknown length: a spinner on a terminal; elsewhere a line every
+    ``interval_s`` seconds while it runs (and how long it took), nothing if it is quick."""
+    console = _stderr()
+    if console.is_terminal:
+        with console.status(description):
+            yield
+        return
+    stop = threading.Event()
+    t0 = time.perf_counter()
+
+    def tick() -> None:
+        while not stop.wait(interval_s):
+            console.print(
+                f"{description} (running, {time.perf_counter() - t0:.0f} s)",
+                highlight=False,
+                markup=False,
+            )
+
+    thread = threading.Thread(target=tick, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+        elapsed = time.perf_counter() - t0
+        if elapsed >= interval_s:
+            console.print(f"{description}: done in {elapsed:.1f} s", highlight=False, markup=False)

@@ -14,6 +14,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -132,15 +133,18 @@ def test_sdof_peak_and_minimum_dynamic_stiffness() -> None:
     w = np.sort(np.concatenate([np.linspace(0.0, 3 * wn, 2001), [wp]]))
     res = frf_modal(modes, w)
     kmin = res.min_dynamic_stiffness()
-    assert kmin["x"] == pytest.approx(2 * zeta * math.sqrt(1 - zeta**2) * k, rel=1e-9)
-    # y and z: same law with their own stiffness (peaks inside the grid to grid accuracy)
-    assert kmin["y"] == pytest.approx(2 * zeta * 2 * k, rel=5e-3)
-    assert kmin["z"] == pytest.approx(2 * zeta * 3 * k, rel=5e-3)
+    # closed form of a single mode: k_min = 2 zeta sqrt(1 - zeta^2) k at the damped peak,
+    # in every direction, although y's and z's peaks fall between grid points (located)
+    for d, kd in (("x", k), ("y", 2 * k), ("z", 3 * k)):
+        assert kmin[d] == pytest.approx(2 * zeta * math.sqrt(1 - zeta**2) * kd, rel=1e-9)
     ks = res.dynamic_stiffness()
     assert ks.shape == (3, w.size)
-    np.testing.assert_allclose(ks.min(axis=1), [kmin["x"], kmin["y"], kmin["z"]])
+    assert np.all(ks.min(axis=1) >= np.array([kmin["x"], kmin["y"], kmin["z"]]) * (1 - 1e-12))
     peaks = res.compliance_peaks()
     assert peaks["x"][0][0] == pytest.approx(wp / (2 * math.pi), rel=1e-9)
+    for d, kd in (("y", 2 * k), ("z", 3 * k)):
+        wpd = math.sqrt(kd / m) * math.sqrt(1 - 2 * zeta**2)
+        assert peaks[d][0][0] == pytest.approx(wpd / (2 * math.pi), rel=1e-7)
     assert res.H[0, 1].max() == 0.0  # uncoupled directions
     np.testing.assert_allclose(res.H[0, 0, 0], 1.0 / k)
 
@@ -151,16 +155,32 @@ def test_to_dict_layout_and_plot(tmp_path: Path) -> None:
     w = 2 * np.pi * np.linspace(1.0, 2000.0, 50)
     res = frf_modal(modes, w, point="tip")
     d = res.to_dict()
-    assert set(d) >= {"freq_hz", "H", "modes_hz", "min_dynamic_stiffness_N_per_m"}
-    assert set(d["H"]) == {a + b for a in "xyz" for b in "xyz"}
-    assert set(d["H"]["xy"]) == {"re", "im"} and len(d["H"]["zz"]["re"]) == 50
-    assert set(d["min_dynamic_stiffness_N_per_m"]) == {"x", "y", "z"}
+    assert set(d) >= {
+        "freq_hz",
+        "receptance_m_per_n",
+        "natural_freq_hz",
+        "min_dynamic_stiffness_n_per_m",
+        "compliance_peaks",
+    }
+    assert "rotational" not in d
+    assert set(d["receptance_m_per_n"]) == {a + b for a in "xyz" for b in "xyz"}
+    zz = d["receptance_m_per_n"]["zz"]
+    assert set(d["receptance_m_per_n"]["xy"]) == {"re", "im"} and len(zz["re"]) == 50
+    assert set(d["min_dynamic_stiffness_n_per_m"]) == {"x", "y", "z"}
     np.testing.assert_allclose(d["freq_hz"], res.freq_hz)
-    np.testing.assert_allclose(d["modes_hz"], modes.freq_hz)
+    np.testing.assert_allclose(d["natural_freq_hz"], modes.freq_hz)
+    top = d["compliance_peaks"]["z"][0]
+    assert 1.0 / top["receptance_abs_m_per_n"] == pytest.approx(
+        d["min_dynamic_stiffness_n_per_m"]["z"], rel=1e-12
+    )
     json.dumps(d)
     six = frf_modal(modes, w, point="tip", rotations=True)
     assert six.H.shape == (6, 6, 50)
-    assert set(six.to_dict()["min_dynamic_stiffness_N_per_m"]) == {"x", "y", "z"}
+    d6 = six.to_dict()
+    assert set(d6["min_dynamic_stiffness_n_per_m"]) == {"x", "y", "z"}
+    rot = d6["rotational"]
+    assert set(rot["min_dynamic_stiffness_n_m_per_rad"]) == {"rx", "ry", "rz"}
+    assert len(rot["receptance_rad_per_n_m"]) == 9 and len(rot["receptance_m_per_n_m"]) == 9
     from flexpkm.plotting import new_figure, save_figure
 
     fig, ax = new_figure()
@@ -352,17 +372,25 @@ def test_exact_minimum_against_a_dense_grid_prototype2_bb() -> None:
     from flexpkm.fem.pkm import machine_frame
     from flexpkm.models import load_model
 
-    fe = assemble(machine_frame(load_model("prototype2"), "BB").frame)
+    fe = assemble(machine_frame(load_model("prototype2", kind="pkm"), "BB").frame)
     modes = modal_analysis(fe, 30)
     band = (2 * np.pi * 1.0, 2 * np.pi * 1000.0)
-    dense = frf_modal(modes, np.linspace(*band, 40_000)).min_dynamic_stiffness()
-    coarse = frf_modal(modes, np.linspace(*band, 1000)).min_dynamic_stiffness()
+
+    def grid_min(n: int) -> NDArray[np.float64]:  # 1 / max |H_dd| read off an n-point grid
+        H = frf_modal(modes, np.linspace(*band, n)).H
+        return 1.0 / np.abs(np.diagonal(H)).max(axis=0)
+
+    dense, coarse = grid_min(40_000), grid_min(1000)
     exact = min_dynamic_stiffness_exact(modes, band, rotations=True)
     assert exact.labels == ("x", "y", "z", "rx", "ry", "rz")
+    for i in range(3):
+        assert exact.k_min[i] == pytest.approx(dense[i], rel=1e-3)
+        assert exact.k_min[i] <= dense[i] * (1 + 1e-12)
+    assert coarse[2] > 1.04 * exact.k_min[2]  # the grid error issue 15 reports
+    # an FRF result on the coarse grid reports the located minimum, not its grid's
+    located = frf_modal(modes, np.linspace(*band, 1000)).min_dynamic_stiffness()
     for i, d in enumerate("xyz"):
-        assert exact.k_min[i] == pytest.approx(dense[d], rel=1e-3)
-        assert exact.k_min[i] <= dense[d] * (1 + 1e-12)
-    assert coarse["z"] > 1.04 * exact.k_min[2]  # the grid error issue 15 reports
+        assert located[d] == pytest.approx(exact.k_min[i], rel=1e-9)
     # the refined peak is a stationary point of |H_dd| (central difference)
     H = frf_modal(modes, exact.omega[2] * np.array([1 - 1e-6, 1.0, 1 + 1e-6])).H
     mag = np.abs(H[2, 2])

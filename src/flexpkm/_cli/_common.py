@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import functools
 import inspect
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn, TypeVar
 
 import typer
 
-from flexpkm._cli._output import print_json, print_json_error
+from flexpkm._cli._output import Progress, busy, print_json, print_json_error, print_table
 from flexpkm.errors import FlexpkmError, InputError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -33,7 +34,12 @@ PlotOption = Annotated[
     str | None, typer.Option("--plot", help="Write a figure to FILE (.png, .pdf, .svg).")
 ]
 ModelOption = Annotated[
-    str, typer.Option("--model", help="Embedded PKM model (mmt, prototype2, prototype3) or file.")
+    str | None,
+    typer.Option(
+        "--model",
+        help="Embedded PKM model (mmt, prototype2, prototype3, ...) or TOML file "
+        "[default: prototype3].",
+    ),
 ]
 ConfigOption = Annotated[
     str | None,
@@ -72,6 +78,13 @@ def handle_errors(func: F) -> F:
             return func(*args, **kwargs)
         except FlexpkmError as exc:
             fail(str(exc), json_out=bool(kwargs.get("json_out")))
+        except BrokenPipeError:
+            # the reader went away (``| head``): stop quietly, as Unix tools do
+            import os
+
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            raise typer.Exit(code=141) from None
         except OSError as exc:
             where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
             fail(
@@ -142,8 +155,8 @@ class MachineArgs:
 
     Attributes
     ----------
-    model : str
-        PKM model name or file (``--model``).
+    model : str or None
+        PKM model name or file (``--model``; None: the default, prototype3).
     config, joints, pose : str or None
         ``--config`` name; ``--joints`` ``theta1 [deg],q1 [m],...``; ``--pose``
         ``x,y,z [m],a,b,c [deg]`` (or ``x,y,z``).
@@ -153,18 +166,21 @@ class MachineArgs:
         ``--set dotted.key=value`` overrides of the model.
     """
 
-    model: str
+    model: str | None
     config: str | None
     joints: str | None
     pose: str | None
     frame: str | None
     set_: list[str] | None
 
+    #: The PKM model when ``--model`` is not given.
+    DEFAULT_MODEL = "prototype3"
+
 
 _MACHINE_PARAMETERS = tuple(
     inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=default, annotation=kind)
     for name, kind, default in (
-        ("model", ModelOption, "prototype3"),
+        ("model", ModelOption, None),
         ("config", ConfigOption, None),
         ("joints", JointsOption, None),
         ("pose", PoseOption, None),
@@ -216,38 +232,75 @@ def pose_to_si(values: list[float]) -> list[float]:
     return [float(x) for x in pose_from_degrees(values)]
 
 
+#: Condition number of the active-joint Jacobian above which a configuration is reported
+#: as close to a singularity (the embedded configurations lie between 2e2 and 3e3; the
+#: kinematics refuses 1e9).
+NEAR_SINGULAR_CONDITION = 1.0e5
+
+
 def machine_fe(machine: MachineArgs) -> tuple[FEModel, dict[str, Any]]:
     """Assemble the FE model the machine options describe; return it and a JSON header.
 
     ``--frame`` assembles a plain frame model; otherwise the PKM model in the
     configuration given by name, joints or pose (:func:`flexpkm.fem.pkm.machine_frame`),
-    with the command line's degrees converted to radians.
+    with the command line's degrees converted to radians.  The header's
+    ``configuration`` carries the condition number of the active-joint Jacobian, and a
+    configuration close to a singularity is reported on stderr.
 
     References
     ----------
-    Thesis ch. 3.2 (configuration-dependent FE models of the prototypes).
+    Thesis ch. 3.2 (configuration-dependent FE models of the prototypes); ch. 2.2.1
+    (Jacobians).
     """
     from flexpkm.fem import assemble
     from flexpkm.models import load_model
 
     overrides = machine.set_ or ()
     if machine.frame is not None:
-        if machine.config is not None or machine.joints is not None or machine.pose is not None:
-            raise InputError("--frame takes no --config, --joints or --pose")
+        given = [
+            opt
+            for opt, v in (
+                ("--model", machine.model),
+                ("--config", machine.config),
+                ("--joints", machine.joints),
+                ("--pose", machine.pose),
+            )
+            if v is not None
+        ]
+        if given:
+            raise InputError(f"--frame takes no {', '.join(given)} (a frame is not a PKM)")
         from flexpkm.fem.from_model import frame_from_model
 
         fm = load_model(machine.frame, overrides, kind="frame")
         return assemble(frame_from_model(fm)), {"frame": fm.name}
     from flexpkm.fem.pkm import machine_frame
+    from flexpkm.kinematics import jacobians, machine_from_model
 
-    mdl = load_model(machine.model, overrides, kind="pkm")
+    name = MachineArgs.DEFAULT_MODEL if machine.model is None else machine.model
+    mdl = load_model(name, overrides, kind="pkm")
     joints = pose = None
     if machine.joints is not None:
         joints = joints_to_si(parse_float_list("--joints", machine.joints))
     if machine.pose is not None:
         pose = pose_to_si(parse_float_list("--pose", machine.pose))
     mf = machine_frame(mdl, machine.config, joints=joints, pose=pose)
-    return assemble(mf.frame), {"model": mdl.name, "configuration": mf.configuration.to_dict()}
+    cfg = mf.configuration
+    cond = jacobians(
+        machine_from_model(mdl, revolute_radii=cfg.revolute_radii), cfg.state
+    ).active_condition
+    if cond > NEAR_SINGULAR_CONDITION:
+        warn(
+            f"configuration {cfg.name!r} is close to a singularity: the active-joint Jacobian "
+            f"has condition number {cond:.3g} (> {NEAR_SINGULAR_CONDITION:g}); expect very "
+            "low, mechanism-like modes"
+        )
+    head = {"model": mdl.name, "configuration": {**cfg.to_dict(), "jacobian_condition": cond}}
+    return assemble(mf.frame), head
+
+
+def warn(message: str) -> None:
+    """One ``warning: ...`` line on stderr (also with ``--json``: stdout stays JSON)."""
+    typer.echo(f"warning: {message}", err=True)
 
 
 __all__ = [
@@ -260,7 +313,10 @@ __all__ = [
     "ModelOption",
     "PlotOption",
     "PoseOption",
+    "Progress",
     "SetOption",
+    "busy",
+    "fail",
     "handle_errors",
     "joints_to_si",
     "machine_fe",
@@ -268,4 +324,7 @@ __all__ = [
     "parse_float_list",
     "pose_to_si",
     "print_json",
+    "print_json_error",
+    "print_table",
+    "warn",
 ]

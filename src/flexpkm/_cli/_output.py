@@ -90,15 +90,18 @@ def print_table(
     console : rich Console, optional
         Where to print (default: stdout).
     """
+    from rich.markup import escape
+
     con = console if console is not None else Console()
-    table = Table(title=title)
+    table = Table(title=escape(title))  # "[Hz]" is a unit here, not rich markup
     for col in columns:
-        table.add_column(col, overflow="fold", no_wrap=True)
+        table.add_column(escape(col), overflow="fold", no_wrap=True)
     for row in rows:
         if len(row) != len(columns):  # pragma: no cover - a programming error
             raise ValueError(f"row of {len(row)} cells for {len(columns)} columns")
-        table.add_row(*row)
-    need = Measurement.get(con, con.options, table).maximum
+        table.add_row(*(escape(str(c)) for c in row))
+    # the width the table wants without squeezing (measured with no width limit)
+    need = Measurement.get(con, con.options.update(max_width=10**6), table).maximum
     if need <= con.width:
         con.print(table)
         return

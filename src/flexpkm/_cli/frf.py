@@ -5,23 +5,30 @@ from __future__ import annotations
 from typing import Annotated
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
 from flexpkm._cli._common import (
     JsonOption,
     MachineArgs,
     PlotOption,
+    Progress,
+    busy,
     handle_errors,
     machine_fe,
     machine_options,
     print_json,
+    print_table,
 )
 
 #: Highest ``--fmax-hz`` accepted [Hz].  The Euler-Bernoulli FE models of the prototypes
 #: are meaningful up to a few kHz (thesis Figs 3.8-3.14 stop at 1 kHz), and far above it
 #: the receptance's omega**2 overflows.
 MAX_FMAX_HZ = 1.0e6
+
+#: Most frequencies ``--n-freq`` may ask for: the 3x3 JSON then holds 360 000 numbers
+#: (~12 MB) and the direct route 20 000 sparse solves (~10 s on one core); peaks and the
+#: minimum stiffness are located exactly at any grid size, so a finer grid adds nothing
+#: to them.
+MAX_N_FREQ = 20_000
 
 
 def register(app: typer.Typer) -> None:
@@ -35,12 +42,29 @@ def register(app: typer.Typer) -> None:
         fmax_hz: Annotated[
             float, typer.Option("--fmax-hz", help="Highest frequency [Hz].")
         ] = 1000.0,
-        n_freq: Annotated[int, typer.Option("--n-freq", help="Number of frequencies.")] = 1000,
+        n_freq: Annotated[
+            int,
+            typer.Option(
+                "--n-freq",
+                help=f"Number of frequencies of the FRF, 2..{MAX_N_FREQ} (peaks and minima "
+                "are located exactly, whatever the grid).",
+            ),
+        ] = 1000,
         modes: Annotated[
-            int, typer.Option("--modes", help="Modes in the modal superposition.")
+            int,
+            typer.Option(
+                "--modes",
+                help="Modes in the modal superposition, 1..2000 (the residual compliance "
+                "of the others is added).",
+            ),
         ] = 30,
         method: Annotated[
-            str, typer.Option("--method", help="modal (eq. 3.2) or direct (eq. 3.3).")
+            str,
+            typer.Option(
+                "--method",
+                help="modal (eq. 3.2, modal damping, with residual compliance) or direct "
+                "(eq. 3.3, Rayleigh damping fitted to the mean modal ratio).",
+            ),
         ] = "modal",
         point: Annotated[str, typer.Option("--point", help="Output point.")] = "tcp",
         rotations: Annotated[
@@ -71,7 +95,7 @@ def register(app: typer.Typer) -> None:
                 f"--fmax-hz must be <= {MAX_FMAX_HZ:g} Hz (the machines' FE models are "
                 f"meaningful up to a few kHz), got {fmax:g}"
             )
-        nf = check_int("--n-freq", n_freq, lo=2, hi=200000)
+        nf = check_int("--n-freq", n_freq, lo=2, hi=MAX_N_FREQ)
         nm = check_int("--modes", modes, lo=1, hi=2000)
         check_choice("--method", method, ("modal", "direct"))
         if plot is not None:
@@ -82,19 +106,30 @@ def register(app: typer.Typer) -> None:
             if Path(plot).suffix.lower() not in {".png", ".pdf", ".svg", ".jpg", ".jpeg"}:
                 raise InputError(f"--plot must end in .png, .pdf, .svg or .jpg, got {plot!r}")
         omega = 2.0 * np.pi * np.linspace(fmax / nf, fmax, nf)
-        console = Console(stderr=True)
-        with console.status("assembling and solving"):
+        with busy("assembling and solving the modes"):
             fe, head = machine_fe(machine)
             res = modal_analysis(fe, nm)
-            if method == "modal":
-                frf = frf_modal(res, omega, point=point, rotations=rotations)
-            else:
-                # Rayleigh damping with the mean modal ratio at the first mode and at fmax
-                ab = rayleigh_coefficients(
-                    float(np.mean(res.zeta)), float(res.omega[0]), float(omega[-1])
+        if method == "modal":
+            with busy("modal FRF"):
+                # the static residual of the truncated modes makes the FRF exact at low
+                # frequency (a mechanism has no static compliance: then without it)
+                frf = frf_modal(
+                    res, omega, point=point, rotations=rotations, residual=res.rigid_modes == 0
                 )
+        else:
+            # Rayleigh damping with the mean modal ratio at the first mode and at fmax
+            ab = rayleigh_coefficients(
+                float(np.mean(res.zeta)), float(res.omega[0]), float(omega[-1])
+            )
+            with Progress("direct FRF (one sparse solve per frequency)", nf) as bar:
                 frf = frf_direct(
-                    fe, omega, point=point, rotations=rotations, rayleigh=ab, modes_hz=res.freq_hz
+                    fe,
+                    omega,
+                    point=point,
+                    rotations=rotations,
+                    rayleigh=ab,
+                    modes_hz=res.freq_hz,
+                    progress=lambda k: bar.advance(k - bar.done),
                 )
         if plot:
             from flexpkm.plotting import new_figure, save_figure
@@ -122,11 +157,16 @@ def register(app: typer.Typer) -> None:
             return
         kmin = frf.min_dynamic_stiffness()
         peaks = frf.compliance_peaks()
-        table = Table(title=f"tool-tip FRF, {frf.method}, 0-{fmax:g} Hz")
-        for col in ("direction", "min dyn. stiffness [N/m]", "highest peak [Hz]", "|H| [m/N]"):
-            table.add_column(col, justify="right")
+        rows = []
         for d in frf.labels:
             top = peaks[d][0] if peaks[d] else (float("nan"), float("nan"))
-            table.add_row(d, f"{kmin[d]:.4g}", f"{top[0]:.1f}", f"{top[1]:.3g}")
-        Console().print(table)
-        typer.echo("modes [Hz]: " + ", ".join(f"{v:.1f}" for v in frf.modes_hz[:10]))
+            unit = "N/m" if len(d) == 1 else "N m/rad"
+            rows.append([d, f"{kmin[d]:.5g} {unit}", f"{top[0]:.2f}", f"{top[1]:.4g}"])
+        print_table(
+            f"tool-tip FRF ({frf.method}"
+            + (", with residual compliance" if frf.residual else "")
+            + f"), 0-{fmax:g} Hz",
+            ["direction", "min dynamic stiffness", "highest peak [Hz]", "|H| at peak [m/N]"],
+            rows,
+        )
+        typer.echo("natural frequencies [Hz]: " + ", ".join(f"{v:.2f}" for v in frf.modes_hz[:10]))

@@ -5,11 +5,9 @@ from __future__ import annotations
 from typing import Annotated
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
-from flexpkm._cli._common import JsonOption, SetOption, handle_errors, print_json
-from flexpkm.models import embedded_models, load_model, model_to_dict
+from flexpkm._cli._common import JsonOption, SetOption, handle_errors, print_json, print_table
+from flexpkm.models import embedded_models, infinite_keys, load_model, model_to_dict
 
 
 def register(app: typer.Typer) -> None:
@@ -22,7 +20,7 @@ def register(app: typer.Typer) -> None:
         """List the embedded default models."""
         names = embedded_models()
         if json_out:
-            print_json(names)
+            print_json({"models": names})
             return
         for name in names:
             typer.echo(name)
@@ -35,13 +33,18 @@ def register(app: typer.Typer) -> None:
         json_out: JsonOption = False,
     ) -> None:
         """Print the resolved model (defaults filled in, overrides applied)."""
-        resolved = model_to_dict(load_model(model, set_ or ()))
+        loaded = load_model(model, set_ or ())
+        resolved = model_to_dict(loaded)
         if json_out:
-            print_json(resolved)
+            print_json(
+                {
+                    "model": resolved,
+                    "infinite_keys": infinite_keys(loaded),
+                    "infinite_keys_note": "these values are infinite (JSON null above)",
+                }
+            )
             return
-        table = Table(title=f"model {model}", show_header=True)
-        table.add_column("key")
-        table.add_column("value")
+        rows: list[list[str]] = []
 
         def walk(prefix: str, node: object) -> None:
             if isinstance(node, dict):
@@ -51,9 +54,13 @@ def register(app: typer.Typer) -> None:
                 for i, v in enumerate(node, start=1):
                     walk(f"{prefix}.{i}", v)
             else:
-                table.add_row(prefix, repr(node))
+                rows.append([prefix, "inf" if node is None and prefix in inf else repr(node)])
+
+        inf = set(infinite_keys(loaded))
 
         walk("", resolved)
-        Console().print(table)
+        print_table(
+            f"model {model} (SI units; angles in degrees where named _deg)", ["key", "value"], rows
+        )
 
     app.add_typer(group, name="model")

@@ -13,6 +13,7 @@ from flexpkm._cli._common import (
     handle_errors,
     parse_float_list,
     print_json,
+    print_table,
 )
 
 
@@ -57,7 +58,6 @@ def register(app: typer.Typer) -> None:
         Thesis ch. 2.1.4, eq. (2.37)-(2.42), Figs 2.7-2.10.
         """
         from rich.console import Console
-        from rich.table import Table
 
         from flexpkm._validation import check_int, check_nonnegative
         from flexpkm.beams.shapes import SHAPES, LinkProperties, get_shape, shape_sweep
@@ -102,28 +102,38 @@ def register(app: typer.Typer) -> None:
             save_figure(fig, plot)
         records = [rec for sw in sweeps for rec in sw.records(link)]
         if json_out:
-            print_json(records)
-            return
-        table = Table(
-            title=f"shape functions of the {mdl.name} link (L = {link.length:g} m, "
-            f"m_link = {link.mass * 1e3:.2f} g, j = {j:g})"
-        )
-        table.add_column("shape", justify="left", no_wrap=True)
-        table.add_column("r")
-        table.add_column("rigid")
-        for k in range(n_modes):
-            table.add_column(f"βL_{k + 1}")
-        for k in range(n_modes):
-            table.add_column(f"f_{k + 1} [Hz]")
-        for rec in records:
-            table.add_row(
-                rec["shape"],
-                f"{rec['mass_ratio']:.4g}",
-                str(rec["rigid_modes"]),
-                *(f"{b:.6f}" for b in rec["beta_L"]),
-                *(f"{f:.1f}" for f in rec["freq_hz"]),
+            print_json(
+                {
+                    "model": mdl.name,
+                    "link": {
+                        "length_m": link.length,
+                        "mass_kg": link.mass,
+                        "bending_stiffness_n_m2": link.EI,
+                    },
+                    "results": records,
+                }
             )
-        out = Console()
-        Console(width=max(out.width, 40 + 22 * n_modes)).print(table)
+            return
+        print_table(
+            f"shape functions of the {mdl.name} link (L = {link.length:g} m, "
+            f"m_link = {link.mass * 1e3:.2f} g, j = {j:g})",
+            [
+                "shape",
+                "r [-]",
+                "rigid modes",
+                *(f"beta_L_{k + 1} [-]" for k in range(n_modes)),
+                *(f"f_{k + 1} [Hz]" for k in range(n_modes)),
+            ],
+            [
+                [
+                    rec["shape"],
+                    f"{rec['mass_ratio']:.4g}",
+                    str(rec["rigid_modes"]),
+                    *(f"{b:.6f}" for b in rec["beta_L"]),
+                    *(f"{f:.1f}" for f in rec["natural_freq_hz"]),
+                ]
+                for rec in records
+            ],
+        )
         if plot:
             console.print(f"figure written to {plot}")

@@ -25,7 +25,7 @@ Press 2000, section 2.6 (receptance by modal summation, residual terms).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -45,6 +45,7 @@ __all__ = [
     "StiffnessMinimum",
     "frf_direct",
     "frf_modal",
+    "locate_peaks",
     "min_dynamic_stiffness_exact",
     "rayleigh_coefficients",
 ]
@@ -75,6 +76,15 @@ class FRFResult:
         ``"modal"`` or ``"direct"``.
     point : str
         Output point name.
+    peaks : tuple of tuple of (float, float)
+        Per direction, every local maximum of ``|H_dd|`` inside the band
+        ``[omega[0], omega[-1]]`` as ``(omega [rad/s], |H_dd| [m/N])``, highest first,
+        each located exactly (:func:`locate_peaks`: the grid joined with every natural
+        frequency and damped peak frequency, each maximum refined by a bounded Brent
+        search), so that no peak or minimum stiffness depends on the frequency grid.
+    residual : bool
+        True when the static residual compliance of the truncated modes is included (the
+        modal route is then exact at low frequency; the direct route is always exact).
     """
 
     omega: Array
@@ -83,6 +93,8 @@ class FRFResult:
     modes_hz: Array
     method: str
     point: str
+    peaks: tuple[tuple[tuple[float, float], ...], ...] = ()
+    residual: bool = False
 
     @property
     def freq_hz(self) -> Array:
@@ -97,63 +109,91 @@ class FRFResult:
             out = np.where(mag > 0, 1.0 / np.where(mag > 0, mag, 1.0), np.inf)
         return readonly(out)
 
+    def _peaks(self, i: int) -> tuple[tuple[float, float], ...]:
+        if self.peaks:
+            return self.peaks[i]
+        # a result built by hand without located peaks: the grid is all there is
+        m = np.abs(self.H[i, i])
+        k = int(np.argmax(m))
+        return ((float(self.omega[k]), float(m[k])),)
+
     def min_dynamic_stiffness(self) -> dict[str, float]:
-        """Minimum dynamic stiffness per direction ``1 / max_w |H_dd|`` [N/m or N m/rad].
+        """Minimum dynamic stiffness per direction ``1 / max_w |H_dd|`` [N/m or N m/rad],
+        with the maximum located exactly inside the band (see :attr:`peaks`).
 
         References
         ----------
         Thesis section 3.1.
         """
-        mag = np.abs(np.diagonal(self.H, axis1=0, axis2=1))  # (n_freq, n)
-        peak = mag.max(axis=0)
-        return {
-            lab: float(1.0 / p) if p > 0 else float("inf")
-            for lab, p in zip(self.labels, peak, strict=True)
-        }
+        out = {}
+        for i, lab in enumerate(self.labels):
+            top = self._peaks(i)[0][1] if self._peaks(i) else 0.0
+            out[lab] = float(1.0 / top) if top > 0 else float("inf")
+        return out
 
     def compliance_peaks(self, *, rel_height: float = 0.05) -> dict[str, list[tuple[float, float]]]:
-        """Local maxima of ``|H_dd|`` per direction as ``(freq_hz, |H| [m/N])``, highest first.
-
-        Peaks lower than ``rel_height`` times the direction's highest peak are dropped.
-        """
+        """Local maxima of ``|H_dd|`` per direction as ``(freq_hz, |H| [m/N])``, highest
+        first, located exactly (see :attr:`peaks`); peaks lower than ``rel_height`` times
+        the direction's highest one are dropped."""
         out: dict[str, list[tuple[float, float]]] = {}
-        f = self.freq_hz
         for i, lab in enumerate(self.labels):
-            m = np.abs(self.H[i, i])
-            if m.size < 3:
-                out[lab] = [(float(f[int(np.argmax(m))]), float(m.max()))] if m.size else []
-                continue
-            inner = np.flatnonzero((m[1:-1] > m[:-2]) & (m[1:-1] >= m[2:])) + 1
-            cand: list[int] = [int(k) for k in inner]
-            if m[0] > m[1]:
-                cand.append(0)
-            if m[-1] > m[-2]:
-                cand.append(m.size - 1)
-            top = m.max()
-            peaks = sorted(
-                ((float(f[k]), float(m[k])) for k in cand if m[k] >= rel_height * top),
-                key=lambda p: -p[1],
-            )
-            out[lab] = peaks
+            pk = self._peaks(i)
+            top = pk[0][1] if pk else 0.0
+            out[lab] = [(w / (2.0 * np.pi), m) for w, m in pk if m >= rel_height * top]
         return out
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON layout of ``flexpkm frf --json`` (issue 3 item 5)."""
-        H: dict[str, dict[str, list[float]]] = {}
-        for i, a in enumerate(self.labels):
-            for j, b in enumerate(self.labels):
-                key = a + b if len(a) == 1 and len(b) == 1 else f"{a},{b}"
-                H[key] = {"re": self.H[i, j].real.tolist(), "im": self.H[i, j].imag.tolist()}
+        """JSON layout of ``flexpkm frf --json`` (``docs/schemas/frf.json``).
+
+        Translational quantities carry their unit in the key (``receptance_m_per_n`` holds
+        ``H_ab`` as ``{"re": [...], "im": [...]}`` for ``a, b`` in x, y, z); a 6x6 result
+        adds a ``rotational`` block: the rotation-rotation receptance [rad/(N m)], the
+        translation-rotation one [m/(N m) = rad/N by reciprocity] and the rotational
+        stiffness minima [N m/rad].  Minima and peaks are the located ones (:attr:`peaks`).
+        """
+        trans = [i for i, lab in enumerate(self.labels) if len(lab) == 1]
+        rot = [i for i, lab in enumerate(self.labels) if len(lab) == 2]
+
+        def block(rows: list[int], cols: list[int], sep: str) -> dict[str, Any]:
+            return {
+                f"{self.labels[i]}{sep}{self.labels[j]}": {
+                    "re": self.H[i, j].real.tolist(),
+                    "im": self.H[i, j].imag.tolist(),
+                }
+                for i in rows
+                for j in cols
+            }
+
         kmin = self.min_dynamic_stiffness()
-        return {
-            "freq_hz": self.freq_hz.tolist(),
-            "H": H,
-            "modes_hz": self.modes_hz.tolist(),
-            "min_dynamic_stiffness_N_per_m": {k: kmin[k] for k in self.labels if len(k) == 1},
-            "min_dynamic_stiffness": kmin,
+        peaks = self.compliance_peaks(rel_height=0.0)
+
+        def peak_list(lab: str, unit: str) -> list[dict[str, float]]:
+            return [{"freq_hz": f, f"receptance_abs_{unit}": m} for f, m in peaks[lab]]
+
+        out: dict[str, Any] = {
             "method": self.method,
             "point": self.point,
+            "residual_compliance": self.residual,
+            "freq_hz": self.freq_hz.tolist(),
+            "receptance_m_per_n": block(trans, trans, ""),
+            "natural_freq_hz": self.modes_hz.tolist(),
+            "min_dynamic_stiffness_n_per_m": {self.labels[i]: kmin[self.labels[i]] for i in trans},
+            "compliance_peaks": {
+                self.labels[i]: peak_list(self.labels[i], "m_per_n") for i in trans
+            },
         }
+        if rot:
+            out["rotational"] = {
+                "receptance_rad_per_n_m": block(rot, rot, ","),
+                "receptance_m_per_n_m": block(trans, rot, ","),
+                "min_dynamic_stiffness_n_m_per_rad": {
+                    self.labels[i]: kmin[self.labels[i]] for i in rot
+                },
+                "compliance_peaks": {
+                    self.labels[i]: peak_list(self.labels[i], "rad_per_n_m") for i in rot
+                },
+            }
+        return out
 
     def plot(self, ax: Any = None, *, directions: Sequence[str] | None = None) -> Any:
         """Plot ``|H_dd|`` [m/N] against frequency [Hz] on log axes (Figs 3.8-3.14 style);
@@ -212,6 +252,89 @@ def _selection(fe: FEModel, point: str, rotations: bool) -> tuple[sp.csr_matrix,
     return fe.point_matrix(point, dofs=nd), _LABELS[:nd]
 
 
+def locate_peaks(
+    magnitude: Callable[[Array], Array],
+    grid: ArrayLike,
+    *,
+    candidates: ArrayLike = (),
+    xtol: float = 1e-10,
+    min_rel_height: float = 0.0,
+) -> tuple[tuple[float, float], ...]:
+    """Every local maximum of a magnitude curve inside a band, located exactly.
+
+    The curve is evaluated on ``grid`` joined with the ``candidates`` inside the band
+    ``[grid[0], grid[-1]]`` (the natural frequencies and damped peak frequencies: then no
+    resonance can fall between two evaluation points); each local maximum is refined by a
+    bounded Brent search between its neighbours, and a maximum at an end of the band stays
+    there (the band's edge is where it lies).
+
+    Parameters
+    ----------
+    magnitude : callable
+        ``magnitude(omega)`` -> ``|H(omega)|`` for an array of frequencies [rad/s].
+    grid : array_like, shape (n,)
+        Ascending evaluation frequencies [rad/s], n >= 2.
+    candidates : array_like
+        Extra evaluation frequencies [rad/s] (those outside the band are ignored).
+    xtol : float
+        Relative tolerance of each peak frequency.
+    min_rel_height : float
+        Local maxima lower than this fraction of the highest are not refined or returned.
+
+    Returns
+    -------
+    tuple of (omega [rad/s], magnitude)
+        Highest first.
+
+    References
+    ----------
+    R. P. Brent, *Algorithms for Minimization without Derivatives*, Prentice-Hall 1973,
+    ch. 5 (bounded scalar minimisation).
+    """
+    from scipy.optimize import minimize_scalar
+
+    g = np.asarray(grid, dtype=float)
+    lo, hi = float(g[0]), float(g[-1])
+    c = np.asarray(candidates, dtype=float).ravel()
+    w = np.unique(np.concatenate([g, c[(c > lo) & (c < hi)]]))
+    if w.size == 1:
+        return ((float(w[0]), float(magnitude(w)[0])),)
+    m = np.asarray(magnitude(w), dtype=float)
+    finite = np.isfinite(m)
+    if not finite.all():  # a rigid-body mode at omega = 0: infinite compliance there
+        k = int(np.argmax(~finite))
+        return ((float(w[k]), float("inf")),)
+    idx = [int(i) for i in np.flatnonzero((m[1:-1] > m[:-2]) & (m[1:-1] >= m[2:])) + 1]
+    top = float(m.max())
+    out: list[tuple[float, float]] = []
+    if m[0] > m[1]:
+        out.append((lo, float(m[0])))
+    if m[-1] > m[-2]:
+        out.append((hi, float(m[-1])))
+    for i in idx:
+        if m[i] < min_rel_height * top:
+            continue
+        a, b = float(w[i - 1]), float(w[i + 1])
+        r = minimize_scalar(
+            lambda x: -float(magnitude(np.array([x]))[0]),
+            bounds=(a, b),
+            method="bounded",
+            options={"xatol": xtol * float(w[i])},
+        )
+        if -float(r.fun) > m[i]:
+            out.append((float(r.x), -float(r.fun)))
+        else:
+            out.append((float(w[i]), float(m[i])))
+    out.sort(key=lambda p: -p[1])
+    return tuple(out)
+
+
+def _damped_peaks(omega: Array, zeta: Array) -> Array:
+    """Natural and damped-peak frequencies ``omega_r sqrt(1 - 2 zeta_r^2)`` [rad/s]."""
+    wd = omega * np.sqrt(np.clip(1.0 - 2.0 * zeta**2, 0.0, None))
+    return np.concatenate([omega, wd])
+
+
 def frf_modal(
     modal: ModalResult,
     omega: ArrayLike,
@@ -263,10 +386,25 @@ def frf_modal(
         with np.errstate(divide="ignore"):
             rig = np.where(w > 0, -1.0 / np.where(w > 0, w, 1.0) ** 2, -np.inf)
         H = H + np.einsum("ir,jr,f->ijf", Rm, Rm, rig)
+    resid = np.zeros((len(labels), len(labels)))
     if residual:
         static = fe.static_compliance(point, dofs=len(labels))
         trunc = np.einsum("ir,jr,r->ij", Cm, Cm, 1.0 / modal.omega**2)
-        H = H + (static - trunc)[:, :, None]
+        resid = static - trunc
+        H = H + resid[:, :, None]
+    R, rig = (
+        Cm**2,
+        (
+            np.sum(np.asarray(P @ modal.rigid_shapes) ** 2, axis=1)
+            if modal.rigid_modes
+            else np.zeros(len(labels))
+        ),
+    )
+    cand = _damped_peaks(np.asarray(modal.omega), np.asarray(modal.zeta))
+    peaks = tuple(
+        locate_peaks(_modal_magnitude(modal, R[d], rig[d], resid[d, d]), w, candidates=cand)
+        for d in range(len(labels))
+    )
     return FRFResult(
         omega=w,
         H=readonly(np.ascontiguousarray(H, dtype=complex)),
@@ -274,7 +412,31 @@ def frf_modal(
         modes_hz=modal.freq_hz,
         method="modal",
         point=point,
+        peaks=peaks,
+        residual=bool(residual),
     )
+
+
+def _modal_magnitude(
+    modal: ModalResult, res: Array, rigid: float, resid: float
+) -> Callable[[Array], Array]:
+    """``|H_dd(w)|`` of one direct receptance: modal sum (the sum of
+    :func:`flexpkm.systems.modal_frf`, written out for the many one-point evaluations of a
+    peak search), rigid-body term and residual compliance."""
+    keep = res != 0.0
+    wn2 = np.asarray(modal.omega)[keep] ** 2
+    two_zw = 2.0 * (np.asarray(modal.zeta) * np.asarray(modal.omega))[keep]
+    r = res[keep]
+
+    def mag(w: Array) -> Array:
+        w = np.asarray(w, dtype=float)
+        h = (r / ((wn2 - w[:, None] ** 2) + 1j * two_zw * w[:, None])).sum(axis=1) + resid
+        if rigid > 0.0:
+            with np.errstate(divide="ignore"):
+                h = h - rigid / np.where(w > 0, w, 0.0) ** 2
+        return np.asarray(np.abs(h))
+
+    return mag
 
 
 def frf_direct(
@@ -285,6 +447,7 @@ def frf_direct(
     rotations: bool = False,
     rayleigh: tuple[float, float] | None = None,
     modes_hz: ArrayLike | None = None,
+    progress: Callable[[int], None] | None = None,
 ) -> FRFResult:
     """Receptance at ``point`` by direct harmonic solution (thesis eq. 3.3).
 
@@ -305,7 +468,10 @@ def frf_direct(
     rayleigh : (alpha, beta), optional
         Rayleigh coefficients [1/s, s].
     modes_hz : array_like, optional
-        Natural frequencies to record in the result (e.g. from a modal analysis) [Hz].
+        Natural frequencies to record in the result (e.g. from a modal analysis) [Hz];
+        they are also the candidates of the peak location.
+    progress : callable, optional
+        Called with the number of frequencies solved so far (every 100 and at the end).
 
     Returns
     -------
@@ -325,11 +491,50 @@ def frf_direct(
         raise InputError(f"fe must be an FEModel, got {type(fe).__name__}")
     w = _omega(omega)
     P, labels = _selection(fe, point, rotations)
+    solve = _direct_solver(fe, P, rayleigh)
+    H = np.empty((len(labels), len(labels), w.size), dtype=complex)
+    for k, wk in enumerate(w):
+        H[:, :, k] = solve(float(wk))
+        if progress is not None and ((k + 1) % 100 == 0 or k + 1 == w.size):
+            progress(k + 1)
+    mh = np.zeros(0) if modes_hz is None else check_array("modes_hz", modes_hz, ndim=1)
+    cand = 2.0 * np.pi * np.asarray(mh, dtype=float)
+    peaks = []
+    for d in range(len(labels)):
+        mag_grid = np.abs(H[d, d])
+
+        def mag(x: Array, d: int = d, grid: Array = mag_grid) -> Array:
+            # the grid's own values where asked for, one direct solve elsewhere
+            out = np.empty(x.size)
+            for i, xi in enumerate(x):
+                j = int(np.searchsorted(w, xi))
+                out[i] = grid[j] if j < w.size and w[j] == xi else abs(solve(float(xi))[d, d])
+            return out
+
+        # damped resonances lie next to the natural frequencies; 1e-7 in frequency is far
+        # below any modelling accuracy and keeps the number of extra solves small
+        peaks.append(locate_peaks(mag, w, candidates=cand, xtol=1e-7, min_rel_height=0.01))
+    return FRFResult(
+        omega=w,
+        H=readonly(H),
+        labels=labels,
+        modes_hz=readonly(np.array(mh, dtype=float)),
+        method="direct",
+        point=point,
+        peaks=tuple(peaks),
+        residual=True,
+    )
+
+
+def _direct_solver(
+    fe: FEModel, P: sp.csr_matrix, rayleigh: tuple[float, float] | ArrayLike | None
+) -> Callable[[float], CArray]:
+    """``w -> P (K - w^2 M + i w C)^-1 Pᵀ``: one sparsity pattern built once, one sparse LU
+    per call (thesis eq. 3.3)."""
     K, M, C = fe.K.tocoo(), fe.M.tocoo(), fe.E.tocoo()
     if rayleigh is not None:
         ab = check_array("rayleigh", rayleigh, shape=(2,), lo=0.0)
         C = (fe.E + float(ab[0]) * fe.M + float(ab[1]) * fe.K).tocoo()
-    # one sparsity pattern for K - w^2 M + i w C, built once; per frequency only its data
     n = fe.n_dof
     rows = np.concatenate([K.row, M.row, C.row]).astype(np.int64)
     cols = np.concatenate([K.col, M.col, C.col]).astype(np.int64)
@@ -343,8 +548,8 @@ def frf_direct(
     indptr = np.searchsorted(uniq // n, np.arange(n + 1)).astype(np.int32)
     rhs = P.T.toarray().astype(complex)
     Pd = P.toarray()
-    H = np.empty((len(labels), len(labels), w.size), dtype=complex)
-    for k, wk in enumerate(w):
+
+    def solve(wk: float) -> CArray:
         data = kd - wk**2 * md + 1j * wk * cd
         A = sp.csc_matrix((data, indices, indptr), shape=(n, n))
         try:
@@ -362,16 +567,10 @@ def frf_direct(
             ) from None
         if not np.all(np.isfinite(X)):
             raise InputError(f"dynamic stiffness is singular at omega = {wk:.6g} rad/s")
-        H[:, :, k] = Pd @ X
-    mh = np.zeros(0) if modes_hz is None else check_array("modes_hz", modes_hz, ndim=1)
-    return FRFResult(
-        omega=w,
-        H=readonly(H),
-        labels=labels,
-        modes_hz=readonly(np.array(mh, dtype=float)),
-        method="direct",
-        point=point,
-    )
+        out: CArray = Pd @ X
+        return out
+
+    return solve
 
 
 # eq=False: identity equality and hashing (fields hold numpy arrays)
@@ -483,8 +682,6 @@ def min_dynamic_stiffness_exact(
     Thesis section 3.1, eq. (3.2); R. P. Brent, *Algorithms for Minimization without
     Derivatives*, Prentice-Hall 1973, ch. 5 (bounded scalar minimisation).
     """
-    from scipy.optimize import minimize_scalar
-
     from flexpkm._validation import check_int
 
     if not isinstance(modal, ModalResult):
@@ -498,52 +695,14 @@ def min_dynamic_stiffness_exact(
     ng = check_int("n_grid", n_grid, lo=2)
     tol = check_positive("xtol", xtol)
     R, rig, labels = _direct_terms(modal, point, rotations)
-    wn, z = np.asarray(modal.omega), np.asarray(modal.zeta)
-    wd = wn * np.sqrt(np.clip(1.0 - 2.0 * z**2, 0.0, None))
-    extra = np.concatenate([wn, wd])
-    grid = np.unique(np.concatenate([np.linspace(lo, hi, ng), extra[(extra > lo) & (extra < hi)]]))
-
-    def mag(w: Array, d: int) -> Array:
-        h = modal_frf(wn, z, R[d], w)
-        if rig[d] > 0.0:
-            with np.errstate(divide="ignore"):
-                h = h - rig[d] / np.where(w > 0, w, 0.0) ** 2
-        return np.abs(h)
-
-    two_zw = 2.0 * z * wn
-    wn2 = wn**2
-
-    def neg_mag(x: float, d: int) -> float:  # the same sum for one frequency, no checks
-        h = complex(np.sum(R[d] / (wn2 - x * x + 1j * two_zw * x)))
-        if rig[d] > 0.0:
-            h -= rig[d] / (x * x)
-        return -abs(h)
-
+    cand = _damped_peaks(np.asarray(modal.omega), np.asarray(modal.zeta))
+    grid = np.linspace(lo, hi, ng)
     k_min, w_pk, pk = [], [], []
     for d in range(len(labels)):
-        m = mag(grid, d)
-        if not np.all(np.isfinite(m)):  # a rigid mode at omega = 0
-            k_min.append(0.0)
-            w_pk.append(float(grid[int(np.argmax(~np.isfinite(m)))]))
-            pk.append(float("inf"))
-            continue
-        best_w, best = float(grid[int(np.argmax(m))]), float(m.max())
-        inner = np.flatnonzero((m[1:-1] >= m[:-2]) & (m[1:-1] >= m[2:])) + 1
-        # Every natural frequency and damped peak is a grid point, so a local maximum
-        # whose grid value is below half the highest cannot be the highest peak: the
-        # refinement moves a peak's height by far less than that (order zeta^2).
-        for i in inner[m[inner] >= 0.5 * best]:
-            a, c = float(grid[i - 1]), float(grid[i + 1])
-            r = minimize_scalar(
-                neg_mag,
-                args=(d,),
-                bounds=(a, c),
-                method="bounded",
-                options={"xatol": tol * float(grid[i])},
-            )
-            if -float(r.fun) > best:
-                best, best_w = -float(r.fun), float(r.x)
-        k_min.append(1.0 / best if best > 0 else float("inf"))
+        best_w, best = locate_peaks(
+            _modal_magnitude(modal, R[d], float(rig[d]), 0.0), grid, candidates=cand, xtol=tol
+        )[0]
+        k_min.append(0.0 if not np.isfinite(best) else (1.0 / best if best > 0 else np.inf))
         w_pk.append(best_w)
         pk.append(best)
     return StiffnessMinimum(

@@ -257,17 +257,21 @@ class ModalResult:
         return plot_mode(self, mode, ax, scale=scale)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary (what ``flexpkm modes --json`` prints)."""
+        """JSON-ready summary (what ``flexpkm modes --json`` prints, ``docs/schemas/modes.json``).
+
+        Energy shares are fractions per group (rows in the order of ``groups``) and mode
+        (columns); ``direction_fraction`` is the share of the translational kinetic energy
+        along global x, y, z.
+        """
         return {
-            "freq_hz": self.freq_hz.tolist(),
-            "omega_rad_s": self.omega.tolist(),
+            "natural_freq_hz": self.freq_hz.tolist(),
             "zeta": self.zeta.tolist(),
             "rigid_modes": self.rigid_modes,
             "dominant_group": list(self.dominant_group),
             "dominant_direction": list(self.dominant_direction),
             "groups": list(self.groups),
-            "strain_energy": self.strain_energy.tolist(),
-            "kinetic_energy": self.kinetic_energy.tolist(),
+            "strain_energy_fraction": self.strain_energy.tolist(),
+            "kinetic_energy_fraction": self.kinetic_energy.tolist(),
             "direction_fraction": self.direction.tolist(),
             "sturm_checked": self.sturm_checked,
         }

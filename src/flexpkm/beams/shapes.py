@@ -269,8 +269,7 @@ class ShapeSweep:
                 "mass_ratio": float(r),
                 "rotary_inertia_ratio": self.rotary_inertia_ratio,
                 "beta_L": self.beta_l[i].tolist(),
-                "omega_rad_s": om[i].tolist(),
-                "freq_hz": (om[i] / (2.0 * math.pi)).tolist(),
+                "natural_freq_hz": (om[i] / (2.0 * math.pi)).tolist(),
                 "rigid_modes": self.rigid_modes,
             }
             for i, r in enumerate(self.mass_ratios)

@@ -378,7 +378,7 @@ class ResolvedConfiguration:
             "theta_deg": self.theta_deg.tolist(),
             "slide_m": self.slide.tolist(),
             "pose": {
-                **dict(zip(POSE_NAMES[:3], pose[:3].tolist(), strict=True)),
+                **{f"{k}_m": float(v) for k, v in zip(POSE_NAMES[:3], pose[:3], strict=True)},
                 **{f"{k}_deg": float(np.rad2deg(v)) for k, v in zip("abc", pose[3:], strict=True)},
             },
             "link_elevation_deg": np.rad2deg(self.state.passive).tolist(),

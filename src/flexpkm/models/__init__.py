@@ -10,6 +10,7 @@ from flexpkm.models.base import ModelBase
 from flexpkm.models.loader import (
     apply_overrides,
     embedded_models,
+    infinite_keys,
     load_model,
     load_raw,
     model_to_dict,
@@ -21,6 +22,7 @@ __all__ = [
     "ModelBase",
     "apply_overrides",
     "embedded_models",
+    "infinite_keys",
     "load_model",
     "load_raw",
     "model_to_dict",

@@ -324,17 +324,40 @@ def with_overrides(model: M, overrides: Mapping[str, Any]) -> M:
 
 
 def model_to_dict(model: BaseModel) -> dict[str, Any]:
-    """Resolved model as plain JSON-ready data (what ``flexpkm model show --json`` prints)."""
-    data = model.model_dump(mode="json")
+    """Resolved model as plain JSON data (what ``flexpkm model show --json`` prints).
 
-    def clean(x: Any) -> Any:
-        if isinstance(x, float) and math.isinf(x):
-            return "inf" if x > 0 else "-inf"
-        if isinstance(x, dict):
-            return {k: clean(v) for k, v in x.items()}
-        if isinstance(x, list):
-            return [clean(v) for v in x]
-        return x
-
-    out: dict[str, Any] = clean(data)
+    Values are SI (angles in degrees where a key says ``_deg``); an infinite value (e.g.
+    the infinite Gramian horizon) becomes ``None``, as JSON has no infinity -- the keys
+    concerned are listed by :func:`infinite_keys`.
+    """
+    out: dict[str, Any] = _json_clean(model.model_dump(mode="python"))
     return out
+
+
+def _json_clean(x: Any) -> Any:
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {str(k): _json_clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_json_clean(v) for v in x]
+    return x
+
+
+def infinite_keys(model: BaseModel) -> list[str]:
+    """Dotted keys (list entries from 1) of the model's infinite values, e.g.
+    ``["controllability.horizon"]``."""
+    found: list[str] = []
+
+    def walk(prefix: str, x: Any) -> None:
+        if isinstance(x, float) and math.isinf(x):
+            found.append(prefix)
+        elif isinstance(x, dict):
+            for k, v in x.items():
+                walk(f"{prefix}.{k}" if prefix else str(k), v)
+        elif isinstance(x, (list, tuple)):
+            for i, v in enumerate(x, start=1):
+                walk(f"{prefix}.{i}", v)
+
+    walk("", model.model_dump(mode="python"))
+    return found

@@ -22,6 +22,7 @@ from flexpkm.errors import ModelFileError
 
 if TYPE_CHECKING:  # the schemas are imported lazily at run time (see KINDS)
     from flexpkm.models.frame import FrameModel
+    from flexpkm.models.link import LinkModel
     from flexpkm.models.milling import MillingModel
     from flexpkm.models.pkm import PKMModel
     from flexpkm.models.smartlink import SmartLinkModel
@@ -32,6 +33,7 @@ KINDS: dict[str, str] = {
     "smartlink": "flexpkm.models.smartlink:SmartLinkModel",
     "frame": "flexpkm.models.frame:FrameModel",
     "milling": "flexpkm.models.milling:MillingModel",
+    "link": "flexpkm.models.link:LinkModel",
 }
 
 M = TypeVar("M", bound=BaseModel)
@@ -222,6 +224,12 @@ def load_model(
 def load_model(
     source: str | Path, overrides: Iterable[str] = (), *, kind: Literal["milling"]
 ) -> MillingModel: ...
+
+
+@overload
+def load_model(
+    source: str | Path, overrides: Iterable[str] = (), *, kind: Literal["link"]
+) -> LinkModel: ...
 
 
 @overload

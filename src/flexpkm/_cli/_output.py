@@ -93,6 +93,9 @@ def print_table(
     from rich.markup import escape
 
     con = console if console is not None else Console()
+    if len(rows) > _RICH_ROWS:
+        _plain_table(con, title, columns, rows)
+        return
     table = Table(title=escape(title))  # "[Hz]" is a unit here, not rich markup
     for col in columns:
         table.add_column(escape(col), overflow="fold", no_wrap=True)
@@ -111,6 +114,30 @@ def print_table(
         out.append(f"-- row {i}")
         out.extend(f"  {c}: {v}" for c, v in zip(columns, row, strict=True))
     con.print("\n".join(out), soft_wrap=True, highlight=False, markup=False)
+
+
+#: Above this many rows a table is printed as plain aligned text (rich lays out every row
+#: before printing, which takes minutes for 10^5 rows).
+_RICH_ROWS = 2000
+
+
+def _plain_table(
+    con: Console, title: str, columns: Sequence[str], rows: Sequence[Sequence[str]]
+) -> None:
+    widths = [max(len(c), *(len(str(r[i])) for r in rows)) for i, c in enumerate(columns)]
+    if sum(widths) + 2 * (len(widths) - 1) > con.width:
+        lines = [title] if title else []
+        for i, row in enumerate(rows, start=1):
+            lines.append(f"-- row {i}")
+            lines.extend(f"  {c}: {v}" for c, v in zip(columns, row, strict=True))
+    else:
+
+        def fmt(cells: Sequence[str]) -> str:
+            return "  ".join(str(c).rjust(w) for c, w in zip(cells, widths, strict=True))
+
+        lines = [title, fmt(columns), "  ".join("-" * w for w in widths)]
+        lines.extend(fmt(r) for r in rows)
+    con.file.write("\n".join(lines) + "\n")
 
 
 def _stderr() -> Console:

@@ -2,19 +2,41 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
 from flexpkm._cli._common import (
     JsonOption,
     PlotOption,
+    Progress,
     SetOption,
     handle_errors,
     parse_float_list,
     print_json,
     print_table,
 )
+
+#: Most results (families x mass ratios) one call computes and prints.
+MAX_RECORDS = 100_000
+_CHUNK = 2000
+
+
+def _joined(parts: list[Any]) -> Any:
+    """One ShapeSweep from the sweeps of consecutive chunks of the mass ratios."""
+    import dataclasses
+
+    import numpy as np
+
+    from flexpkm._validation import readonly
+
+    if len(parts) == 1:
+        return parts[0]
+    return dataclasses.replace(
+        parts[0],
+        mass_ratios=readonly(np.concatenate([p.mass_ratios for p in parts])),
+        beta_l=readonly(np.vstack([p.beta_l for p in parts])),
+    )
 
 
 def register(app: typer.Typer) -> None:
@@ -57,7 +79,6 @@ def register(app: typer.Typer) -> None:
 
         Thesis ch. 2.1.4, eq. (2.37)-(2.42), Figs 2.7-2.10.
         """
-        from rich.console import Console
 
         from flexpkm._validation import check_int, check_nonnegative
         from flexpkm.beams.shapes import SHAPES, LinkProperties, get_shape, shape_sweep
@@ -86,9 +107,22 @@ def register(app: typer.Typer) -> None:
             ratios = parse_float_list("--mass-ratio", mass_ratio)
         if any(r < 0 for r in ratios):
             raise InputError(f"--mass-ratio values must be >= 0, got {mass_ratio!r}")
-        console = Console(stderr=True)
-        with console.status("solving shape functions"):
-            sweeps = [shape_sweep(n, ratios, n_modes, rotary_inertia_ratio=j) for n in names]
+        n_records = len(names) * len(ratios)
+        if n_records > MAX_RECORDS:
+            raise InputError(
+                f"--shape/--mass-ratio: {len(names)} families x {len(ratios)} mass ratios = "
+                f"{n_records} results, at most {MAX_RECORDS} (about "
+                f"{MAX_RECORDS * (120 + 40 * n_modes) / 1e6:.0f} MB of JSON); split the range"
+            )
+        sweeps = []
+        with Progress("shape functions", n_records) as bar:
+            for n in names:
+                parts = []
+                for k in range(0, len(ratios), _CHUNK):  # chunks give the same roots
+                    chunk = ratios[k : k + _CHUNK]
+                    parts.append(shape_sweep(n, chunk, n_modes, rotary_inertia_ratio=j))
+                    bar.advance(len(chunk))
+                sweeps.append(_joined(parts))
         if plot:
             from flexpkm.plotting import save_figure
             from flexpkm.plotting.shapes import shape_frequency_figure
@@ -136,4 +170,4 @@ def register(app: typer.Typer) -> None:
             ],
         )
         if plot:
-            console.print(f"figure written to {plot}")
+            typer.echo(f"figure written to {plot}", err=True)

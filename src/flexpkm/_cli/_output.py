@@ -26,7 +26,7 @@ from typing import Any
 
 from rich.console import Console
 from rich.measure import Measurement
-from rich.table import Table
+from rich.table import Table as RichTable
 
 from flexpkm._io import to_jsonable
 
@@ -96,7 +96,7 @@ def print_table(
     if len(rows) > _RICH_ROWS:
         _plain_table(con, title, columns, rows)
         return
-    table = Table(title=escape(title))  # "[Hz]" is a unit here, not rich markup
+    table = RichTable(title=escape(title))  # "[Hz]" is a unit here, not rich markup
     for col in columns:
         table.add_column(escape(col), overflow="fold", no_wrap=True)
     for row in rows:
@@ -255,3 +255,25 @@ def busy(description: str, *, interval_s: float = 3.0) -> Iterator[None]:
         elapsed = time.perf_counter() - t0
         if elapsed >= interval_s:
             console.print(f"{description}: done in {elapsed:.1f} s", highlight=False, markup=False)
+
+
+class Table:
+    """A table collected row by row and printed with :func:`print_table` (the subset of
+    ``rich.table.Table`` the commands use; its cells are plain text, never rich markup)."""
+
+    def __init__(self, title: str = "") -> None:
+        self.title = title
+        self.columns: list[str] = []
+        self.rows: list[list[str]] = []
+
+    def add_column(self, header: str, **_style: Any) -> None:
+        """Add a column (styling keywords of rich are accepted and ignored)."""
+        self.columns.append(str(header))
+
+    def add_row(self, *cells: Any) -> None:
+        """Add a row of already formatted cells."""
+        self.rows.append([str(c) for c in cells])
+
+    def print(self, console: Console | None = None) -> None:
+        """Print it (see :func:`print_table`)."""
+        print_table(self.title, self.columns, self.rows, console=console)

@@ -22,8 +22,6 @@ from collections.abc import Callable, Iterable
 from typing import Annotated, Any
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
 from flexpkm._cli._common import (
     JsonOption,
@@ -34,6 +32,7 @@ from flexpkm._cli._common import (
     parse_float_list,
     print_json,
 )
+from flexpkm._cli._output import Table, busy
 from flexpkm.errors import InputError
 
 ToolPoseOption = Annotated[
@@ -178,7 +177,7 @@ def roll_command(
     check_choice("--branches", branches, ("all", "model"))
     nm = check_int("--modes", modes, lo=1, hi=500)
     n = check_int("--n-rolls", n_rolls, lo=2, hi=10_000)
-    with Console(stderr=True).status("sweeping the roll"):
+    with busy("sweeping the roll"):
         rs = roll_study(
             mdl,
             _tool_pose(pose),
@@ -208,7 +207,7 @@ def roll_command(
         v = rs.variation(k)
         cells = [f"{v[key]:.3g}" if v else "-" for key in ("k_x", "k_z", "f1", "f2")]
         table.add_row(str(b), iv or "none", *cells)
-    Console().print(table)
+    table.print()
     if rs.best is not None:
         typer.echo(
             f"stiffest: roll {math.degrees(rs.best.pose[5]):.4f} deg, branch {rs.best.branch}, "
@@ -259,7 +258,7 @@ def path_command(
             raise InputError(
                 f"--surrogate was trained on model {em.data.model!r}, not {mdl.name!r}"
             )
-    with Console(stderr=True).status("optimising the roll along the path"):
+    with busy("optimising the roll along the path"):
         res = roll_path(
             mdl,
             poses,
@@ -288,7 +287,7 @@ def path_command(
     for k, c in enumerate(res.rolls):
         fe = "-" if res.fe_objective is None else f"{res.fe_objective[k]:.5g}"
         table.add_row(str(k), f"{math.degrees(c):.3f}", f"{res.objective[k]:.5g}", fe)
-    Console().print(table)
+    table.print()
     typer.echo(f"bottleneck: {res.bottleneck:.5g} N/m")
 
 
@@ -318,7 +317,7 @@ def surrogate_command(
     count = check_int("--n", n, lo=4, hi=100_000)
     nm = check_int("--modes", modes, lo=1, hi=500)
     dirs = _directions(directions)
-    with Console(stderr=True).status(f"{count} FE evaluations and the fit"):
+    with busy(f"{count} FE evaluations and the fit"):
         data = sample_training_set(mdl, count, seed=seed, band=_band(fmax_hz), n_modes=nm)
         em = train_emulator(data, test_fraction=test_fraction, seed=seed, directions=dirs)
     if out is not None:
@@ -366,7 +365,7 @@ def architectures_command(
     mdls = [_model(m, set_) for m in names]
     band = _band(fmax_hz)
     w = np.linspace(band[0], band[1], 1000)
-    with Console(stderr=True).status("FE models of the architectures"):
+    with busy("FE models of the architectures"):
         cmp = compare_architectures(mdls, config, w, n_modes=check_int("--modes", modes, lo=1))
     if plot is not None:
         from flexpkm.plotting import new_figure, save_figure
@@ -390,7 +389,7 @@ def architectures_command(
             f"{cmp.first_mode_hz[k]:.1f}",
             f"{cmp.total_mass[k]:.2f}",
         )
-    Console().print(table)
+    table.print()
     for claim, holds in cmp.thesis_claims().items():
         typer.echo(f"thesis: {claim}: {'holds' if holds else 'does not hold'}")
 

@@ -5,8 +5,6 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
 from flexpkm._cli._common import (
     JsonOption,
@@ -19,6 +17,7 @@ from flexpkm._cli._common import (
     pose_to_si,
     print_json,
 )
+from flexpkm._cli._output import Table, busy
 from flexpkm.errors import FlexpkmError, InputError
 
 
@@ -108,13 +107,12 @@ def register(app: typer.Typer) -> None:
         """
         from flexpkm.models import load_model
 
-        console = Console(stderr=True)
         if link is not None:
             from flexpkm.dynamics.spinup import SpinupBeam, simulate_spinup
 
             lm = load_model(link, machine.set_ or (), kind="link")
             beam = SpinupBeam.from_model(lm)
-            with console.status("integrating the spin-up"):
+            with busy("integrating the spin-up"):
                 spin = simulate_spinup(
                     beam,
                     t_end=_named("--t-end", float, 20.0 if t_end is None else t_end),
@@ -128,7 +126,7 @@ def register(app: typer.Typer) -> None:
             if json_out:
                 print_json(spin.to_dict())
                 return
-            Console().print(
+            typer.echo(
                 f"{lm.name}: largest |tip deflection| {spin.max_abs_deflection:.6g} m"
                 + (" (diverged)" if spin.diverged else "")
             )
@@ -143,7 +141,8 @@ def register(app: typer.Typer) -> None:
 
         if machine.frame is not None:
             raise InputError("--frame: simulate takes a PKM model (--model) or --link")
-        mdl = load_model(machine.model, machine.set_ or (), kind="pkm")
+        # the thesis simulates the mMT (section 2.2.3): it is the default here
+        mdl = load_model(machine.model or "mmt", machine.set_ or (), kind="pkm")
         joints = pose = None
         if machine.joints is not None:
             joints = joints_to_si(parse_float_list("--joints", machine.joints))
@@ -176,7 +175,7 @@ def register(app: typer.Typer) -> None:
             gravity=gravity,
             zeta=_named("--damping", float, damping),
         )
-        with console.status("integrating"):
+        with busy("integrating"):
             res = simulate(
                 dyn,
                 t_end=_named("--t-end", lambda v: v, 0.1 if t_end is None else t_end),
@@ -198,10 +197,8 @@ def register(app: typer.Typer) -> None:
         d = res.tcp_elastic
         for k, c in enumerate("xyz"):
             table.add_row(c, f"{1e6 * abs(d[k]).max():.4g}", f"{1e6 * d[k, -1]:.4g}")
-        Console().print(table)
-        Console().print(
-            "linearised modes [Hz]: " + ", ".join(f"{f:.1f}" for f in res.linear_freq_hz)
-        )
+        table.print()
+        typer.echo("linearised modes [Hz]: " + ", ".join(f"{f:.1f}" for f in res.linear_freq_hz))
         drift = res.energy_drift_rel
         if drift is not None:
-            Console().print(f"energy drift (relative): {drift:.3g}")
+            typer.echo(f"energy drift (relative): {drift:.3g}")

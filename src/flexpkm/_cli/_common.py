@@ -33,14 +33,20 @@ JsonOption = Annotated[bool, typer.Option("--json", help="Print machine-readable
 PlotOption = Annotated[
     str | None, typer.Option("--plot", help="Write a figure to FILE (.png, .pdf, .svg).")
 ]
-ModelOption = Annotated[
-    str | None,
-    typer.Option(
-        "--model",
-        help="Embedded PKM model (mmt, prototype2, prototype3, ...) or TOML file "
-        "[default: prototype3].",
-    ),
-]
+
+
+def _model_option(default: str) -> Any:
+    return Annotated[
+        str | None,
+        typer.Option(
+            "--model",
+            help="Embedded PKM model (mmt, prototype2, prototype3, ...) or TOML file "
+            f"[default: {default}].",
+        ),
+    ]
+
+
+ModelOption = _model_option("prototype3")
 ConfigOption = Annotated[
     str | None,
     typer.Option("--config", help="Named configuration (e.g. Home, AA); default the first."),
@@ -172,46 +178,63 @@ class MachineArgs:
     pose: str | None
     frame: str | None
     set_: list[str] | None
+    default_model: str = "prototype3"
+    """The PKM model when ``--model`` is not given (the command's own default)."""
 
-    #: The PKM model when ``--model`` is not given.
-    DEFAULT_MODEL = "prototype3"
+    @property
+    def model_name(self) -> str:
+        """``--model``, or the command's default model."""
+        return self.default_model if self.model is None else self.model
 
 
-_MACHINE_PARAMETERS = tuple(
-    inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=default, annotation=kind)
-    for name, kind, default in (
-        ("model", ModelOption, None),
-        ("config", ConfigOption, None),
-        ("joints", JointsOption, None),
-        ("pose", PoseOption, None),
-        ("frame", FrameOption, None),
-        ("set_", SetOption, None),
+def _machine_parameters(default_model: str) -> tuple[inspect.Parameter, ...]:
+    return tuple(
+        inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=default, annotation=kind)
+        for name, kind, default in (
+            ("model", _model_option(default_model), None),
+            ("config", ConfigOption, None),
+            ("joints", JointsOption, None),
+            ("pose", PoseOption, None),
+            ("frame", FrameOption, None),
+            ("set_", SetOption, None),
+        )
     )
-)
+
+
+def machine_options_for(default_model: str) -> Callable[[F], F]:
+    """:func:`machine_options` with another default ``--model`` (e.g. ``"mmt"``)."""
+
+    def decorate(command: F) -> F:
+        params0 = _machine_parameters(default_model)
+        own = [
+            p.replace(kind=inspect.Parameter.KEYWORD_ONLY)
+            for p in inspect.signature(command, eval_str=True).parameters.values()
+            if p.name != "machine"
+        ]
+        names = [p.name for p in params0]
+
+        @functools.wraps(command)
+        def wrapper(**kwargs: Any) -> Any:
+            values = {name: kwargs.pop(name) for name in names}
+            machine = MachineArgs(**values, default_model=default_model)
+            return command(machine=machine, **kwargs)
+
+        params = [*params0, *own]
+        wrapper.__signature__ = inspect.Signature(params)  # type: ignore[attr-defined]
+        wrapper.__annotations__ = {p.name: p.annotation for p in params}
+        return wrapper  # type: ignore[return-value]
+
+    return decorate
 
 
 def machine_options(command: F) -> F:
     """Give ``command`` the machine options; it receives them as ``machine: MachineArgs``.
 
     The options are added in front of the command's own (the order ``--help`` lists).
-    Apply it below :func:`handle_errors`.
+    Apply it below :func:`handle_errors`.  The default ``--model`` is prototype3
+    (:func:`machine_options_for` sets another).
     """
-    own = [
-        p.replace(kind=inspect.Parameter.KEYWORD_ONLY)
-        for p in inspect.signature(command, eval_str=True).parameters.values()
-        if p.name != "machine"
-    ]
-    names = [p.name for p in _MACHINE_PARAMETERS]
-
-    @functools.wraps(command)
-    def wrapper(**kwargs: Any) -> Any:
-        machine = MachineArgs(**{name: kwargs.pop(name) for name in names})
-        return command(machine=machine, **kwargs)
-
-    params = [*_MACHINE_PARAMETERS, *own]
-    wrapper.__signature__ = inspect.Signature(params)  # type: ignore[attr-defined]
-    wrapper.__annotations__ = {p.name: p.annotation for p in params}
-    return wrapper  # type: ignore[return-value]
+    return machine_options_for("prototype3")(command)
 
 
 def joints_to_si(values: list[float]) -> list[float]:
@@ -276,8 +299,7 @@ def machine_fe(machine: MachineArgs) -> tuple[FEModel, dict[str, Any]]:
     from flexpkm.fem.pkm import machine_frame
     from flexpkm.kinematics import jacobians, machine_from_model
 
-    name = MachineArgs.DEFAULT_MODEL if machine.model is None else machine.model
-    mdl = load_model(name, overrides, kind="pkm")
+    mdl = load_model(machine.model_name, overrides, kind="pkm")
     joints = pose = None
     if machine.joints is not None:
         joints = joints_to_si(parse_float_list("--joints", machine.joints))
@@ -321,6 +343,7 @@ __all__ = [
     "joints_to_si",
     "machine_fe",
     "machine_options",
+    "machine_options_for",
     "parse_float_list",
     "pose_to_si",
     "print_json",

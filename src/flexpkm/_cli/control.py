@@ -226,7 +226,7 @@ def register(app: typer.Typer) -> None:
             except OSError as exc:
                 raise InputError(f"--plot: cannot write {plot!r}: {exc}") from None
         if json_out:
-            print_json([r.to_dict() for r in study.schemes])
+            print_json({"schemes": [r.to_dict() for r in study.schemes]})
             _print_warnings(study)
             return
         _print_table(study)

@@ -39,7 +39,7 @@ ToolPoseOption = Annotated[
     str,
     typer.Option(
         "--pose",
-        help=r"Tool pose x,y,z \[m],a,b \[deg] (a sixth value, the roll, is ignored).",
+        help=r"Tool pose x,y,z [m],a,b [deg] (a sixth value, the roll, is ignored).",
     ),
 ]
 FmaxOption = Annotated[float, typer.Option("--fmax-hz", help="Top of the band [Hz].")]

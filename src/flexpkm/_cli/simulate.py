@@ -12,7 +12,7 @@ from flexpkm._cli._common import (
     PlotOption,
     handle_errors,
     joints_to_si,
-    machine_options,
+    machine_options_for,
     parse_float_list,
     pose_to_si,
     print_json,
@@ -56,7 +56,7 @@ def register(app: typer.Typer) -> None:
 
     @app.command("simulate")
     @handle_errors
-    @machine_options
+    @machine_options_for("mmt")  # the thesis simulates the mMT (section 2.2.3)
     def simulate_cmd(
         machine: MachineArgs,
         link: Annotated[
@@ -76,7 +76,7 @@ def register(app: typer.Typer) -> None:
         ] = "pinned-pinned:1,pinned-pinned:2",
         impulse: Annotated[
             str | None,
-            typer.Option("--impulse", help=r"Tool-tip impulse Ix,Iy,Iz \[N s] at t = 0."),
+            typer.Option("--impulse", help="Tool-tip impulse Ix,Iy,Iz [N s] at t = 0."),
         ] = None,
         trajectory: Annotated[
             str | None,
@@ -86,10 +86,10 @@ def register(app: typer.Typer) -> None:
             ),
         ] = None,
         t_end: Annotated[
-            float | None, typer.Option("--t-end", help=r"End time \[s] (0.1; link: 20).")
+            float | None, typer.Option("--t-end", help="End time [s] (0.1; link: 20).")
         ] = None,
         dt: Annotated[
-            float | None, typer.Option("--dt", help=r"Output step \[s] (1e-4; link: 0.01).")
+            float | None, typer.Option("--dt", help="Output step [s] (1e-4; link: 0.01).")
         ] = None,
         gravity: Annotated[
             bool, typer.Option("--gravity/--no-gravity", help="Gravity along -z.")
@@ -141,8 +141,7 @@ def register(app: typer.Typer) -> None:
 
         if machine.frame is not None:
             raise InputError("--frame: simulate takes a PKM model (--model) or --link")
-        # the thesis simulates the mMT (section 2.2.3): it is the default here
-        mdl = load_model(machine.model or "mmt", machine.set_ or (), kind="pkm")
+        mdl = load_model(machine.model_name, machine.set_ or (), kind="pkm")
         joints = pose = None
         if machine.joints is not None:
             joints = joints_to_si(parse_float_list("--joints", machine.joints))

@@ -138,7 +138,7 @@ def register(app: typer.Typer) -> None:
             except OSError as exc:
                 raise InputError(f"--plot: cannot write {plot!r}: {exc}") from None
         if json_out:
-            print_json(study.records())
+            print_json({"results": study.records()})
             return
         table = Table(title=f"smart link {mdl.name}" + (" (uniform beam)" if uniform else ""))
         table.add_column("tip mass x")

@@ -82,13 +82,33 @@ def register(app: typer.Typer) -> None:
         method: Annotated[
             str, typer.Option("--method", help="Discretisation: zoh | tustin | prewarp.")
         ] = "prewarp",
-        mu: Annotated[float, typer.Option("--mu", help="QFT robust-stability bound.")] = 1.2,
+        mu: Annotated[
+            float,
+            typer.Option(
+                "--mu", help="QFT robust-stability bound on |T| [-] (1.2 = 1.6 dB), 0.5..1000."
+            ),
+        ] = 1.2,
         shift_gain: Annotated[
-            float | None, typer.Option("--shift-gain", help="Fixed K of the shifted schemes.")
+            float | None,
+            typer.Option(
+                "--shift-gain",
+                help="Fixed resonance-shift gain K of the shifted schemes [-] (> 0).",
+            ),
         ] = None,
-        k: Annotated[float | None, typer.Option("--k", help="IRC gain k (skips tuning).")] = None,
+        k: Annotated[
+            float | None,
+            typer.Option(
+                "--k", help="IRC gain k [rad/s] (skips the tuning; with --p and --delta)."
+            ),
+        ] = None,
         p: Annotated[float | None, typer.Option("--p", help="IRC pole p [rad/s].")] = None,
-        delta: Annotated[float | None, typer.Option("--delta", help="Feed-through.")] = None,
+        delta: Annotated[
+            float | None,
+            typer.Option(
+                "--delta",
+                help="IRC feed-through delta [V/V] (< -G(0) for unconditional stability).",
+            ),
+        ] = None,
         export: Annotated[
             str | None,
             typer.Option("--export", help="Write <scheme>.json (SOS) and <scheme>.h to DIR."),
@@ -251,9 +271,7 @@ def _reject_unused(plant: str, given: dict[str, tuple[str, bool]]) -> None:
 
 
 def _print_table(study: object) -> None:
-    from rich.console import Console
-    from rich.table import Table
-
+    from flexpkm._cli._output import Table
     from flexpkm.control import ControlStudy
 
     if not isinstance(study, ControlStudy):  # pragma: no cover
@@ -284,7 +302,7 @@ def _print_table(study: object) -> None:
             f"{max(d['worst_case_T_db']):.2f}",
             "stable" if d["discrete"]["stable_for_all_plants"] else "UNSTABLE",
         )
-    Console().print(table)
+    table.print()
 
 
 def _print_warnings(study: object) -> None:

@@ -295,7 +295,11 @@ def surrogate_command(
     model: ModelOption = "prototype3",
     n: Annotated[int, typer.Option("--n", help="FE evaluations (feasible poses).")] = 200,
     test_fraction: Annotated[
-        float, typer.Option("--test-fraction", help="Share held out for the error.")
+        float,
+        typer.Option(
+            "--test-fraction",
+            help="Share of the FE points held out to measure the error [-], in (0, 1).",
+        ),
     ] = 0.25,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the sampling and split.")] = 0,
     modes: ModesOption = 20,

@@ -64,7 +64,7 @@ def register(app: typer.Typer) -> None:
         rotary_inertia_ratio: Annotated[
             float,
             typer.Option(
-                "--rotary-inertia-ratio", help="j = J / (m_link L^2) at the platform end."
+                "--rotary-inertia-ratio", help="j = J / (m_link L^2) [-] at the platform end."
             ),
         ] = 0.0,
         modes: Annotated[int, typer.Option("--modes", help="Number of flexible modes.")] = 4,

@@ -65,7 +65,10 @@ def register(app: typer.Typer) -> None:
         ] = None,
         mass_ratio: Annotated[
             float | None,
-            typer.Option("--mass-ratio", help="r: platform mass = n r m_link (default: model)."),
+            typer.Option(
+                "--mass-ratio",
+                help="Mass ratio r [-]: platform mass = n r m_link (default: the model's).",
+            ),
         ] = None,
         out_of_plane: Annotated[
             str,
@@ -95,7 +98,7 @@ def register(app: typer.Typer) -> None:
             bool, typer.Option("--gravity/--no-gravity", help="Gravity along -z.")
         ] = True,
         damping: Annotated[
-            float, typer.Option("--damping", help="Modal damping ratio of the links.")
+            float, typer.Option("--damping", help="Modal damping ratio of the links [-].")
         ] = 0.0,
         plot: PlotOption = None,
         json_out: JsonOption = False,

@@ -6,7 +6,6 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
-from rich.table import Table
 
 from flexpkm._cli._common import (
     JsonOption,
@@ -16,6 +15,7 @@ from flexpkm._cli._common import (
     parse_float_list,
     print_json,
 )
+from flexpkm._cli._output import Table
 
 if TYPE_CHECKING:  # pragma: no cover
     from flexpkm.analysis.controllability import ControllabilitySweep
@@ -141,14 +141,14 @@ def register(app: typer.Typer) -> None:
             print_json({"results": study.records()})
             return
         table = Table(title=f"smart link {mdl.name}" + (" (uniform beam)" if uniform else ""))
-        table.add_column("tip mass x")
+        table.add_column("tip mass / nominal [-]")
         table.add_column("pair")
         for r in range(n_modes):
-            table.add_column(f"w{r + 1} [rad/s]")
+            table.add_column(f"omega_{r + 1} [rad/s]")
         for r in range(n_modes):
-            table.add_column(f"F{r + 1}")
-        table.add_column("state idx")
-        table.add_column("output idx")
+            table.add_column(f"F_{r + 1} [(V/V)(rad/s)^2]")
+        table.add_column("state ctrb. index [-]")
+        table.add_column("output ctrb. index [-]")
         for k, s in enumerate(study.tip_mass_scale):
             for i, p in enumerate(study.pairs):
                 table.add_row(
@@ -159,7 +159,7 @@ def register(app: typer.Typer) -> None:
                     f"{study.state_index[k, i]:.4g}",
                     f"{study.output_index[k, i]:.4g}",
                 )
-        Console().print(table)
+        table.print()
         if plot:
             console.print(f"figure written to {plot}")
 
@@ -180,4 +180,4 @@ def _print_sweep(result: ControllabilitySweep, pairs: list[int] | None) -> None:
                 cells.append(f"{result.state_index[i, k, p - 1]:.4g}")
                 cells.append(f"{result.output_index[i, k, p - 1]:.4g}")
             table.add_row(f"{v:g}", f"{s:g}", *cells)
-    Console().print(table)
+    table.print()

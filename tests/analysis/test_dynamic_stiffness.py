@@ -14,10 +14,10 @@ import math
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numpy.typing import NDArray
 
 from flexpkm.analysis.dynamic_stiffness import (
     FRFResult,

@@ -1,0 +1,58 @@
+"""The ``--json`` of every command validates against its documented schema
+(``docs/schemas/``, issue 15 item 7); every document is one object with ``schema_version``
+first, no infinity and no NaN; every command has a schema; ``--json`` errors are JSON too."""
+
+from __future__ import annotations
+
+import json
+
+import jsonschema
+import pytest
+
+from tests.cli.test_help import COMMANDS
+from tests.cli_helpers import run_cli
+from tests.reference import json_schemas as js
+
+CASES = [(cmd, args) for cmd, samples in js.SAMPLES.items() for args in samples]
+
+
+@pytest.mark.parametrize(("command", "args"), CASES, ids=[" ".join(a) for _, a in CASES])
+def test_output_validates_against_its_schema(command: str, args: list[str]) -> None:
+    res = run_cli(*args, "--json")
+    assert res.exit_code == 0, res.stderr
+    assert "Infinity" not in res.stdout and "NaN" not in res.stdout
+    data = json.loads(res.stdout)
+    assert isinstance(data, dict) and next(iter(data)) == "schema_version"
+    schema = json.loads(js.path_of(command).read_text(encoding="utf-8"))
+    jsonschema.validate(data, schema)
+
+
+def test_every_command_has_a_schema_and_samples() -> None:
+    missing = [" ".join(p) for p, _ in COMMANDS if " ".join(p) not in js.SAMPLES]
+    assert not missing, f"commands without JSON samples/schema: {missing}"
+    for command in js.SAMPLES:
+        assert js.path_of(command).is_file(), command
+
+
+def test_schema_rejects_a_changed_layout() -> None:
+    schema = json.loads(js.path_of("modes").read_text(encoding="utf-8"))
+    data = json.loads(run_cli("modes", "--model", "mmt", "--modes", "2", "--json").stdout)
+    jsonschema.validate(data, schema)
+    data.pop("natural_freq_hz")
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(data, schema)
+
+
+def test_errors_are_json_with_json() -> None:
+    res = run_cli("modes", "--model", "nope", "--json")
+    assert res.exit_code == 2
+    doc = json.loads(res.stdout)
+    assert doc["schema_version"] == 1 and "nope" in doc["error"]
+    assert res.stderr.startswith("error:") and len(res.stderr.strip().splitlines()) == 1
+    bad = run_cli("frf", "--n-freq", "abc", "--json")  # a usage error found by the parser
+    assert bad.exit_code == 2 and "error" in json.loads(bad.stdout)
+
+
+def test_unit_suffixes() -> None:
+    assert js.unit_of("freq_hz") == "Hz" and js.unit_of("min_dynamic_stiffness_n_per_m") == "N/m"
+    assert js.unit_of("receptance_abs_m_per_n") == "m/N" and js.unit_of("zeta") is None

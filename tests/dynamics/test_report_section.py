@@ -16,4 +16,7 @@ def test_dynamics_section_renders(tmp_path: Path) -> None:
     assert "Coupled rigid-flexible dynamics" in page
     for name in ("s06_thesis_sets.png", "s06_fe_convergence.png", "s06_spinup.png"):
         assert (index.parent / name).is_file()
-    assert "Fig. 2.16" in page and "holds here" in page
+    # The Figs 2.14-2.16 statement is a computed claim: its row must say reproduced.
+    row = page[page.index("Figs 2.14–2.16 (set 2)") :]
+    row = row[: row.index("</tr>")]
+    assert "holds (" in row and "reproduced" in row

@@ -414,7 +414,28 @@ def modal_analysis(
             # solution contains every eigenvalue, nothing can be missed
             checked = True
     else:
-        n_rigid = sturm_count(K, M, lam_rigid, method=sturm_method)
+        # The shift-invert operator is factorised at lam_rigid, below the whole spectrum
+        # when there is no rigid mode: then K - lam_rigid M is positive definite and its
+        # banded Cholesky (reverse Cuthill-McKee order) both proves that no eigenvalue
+        # lies below lam_rigid (Sylvester: the rigid count is 0) and applies the inverse,
+        # cheaper than SuperLU for these frames.  Otherwise a symmetric-ordering LU gives
+        # the rigid count (its inertia) and, without rigid modes, the operator.  With
+        # rigid modes a shift next to them would cost the flexible modes accuracy
+        # (ARPACK's tolerance is relative to the largest Ritz value, ~1/lam_rigid): the
+        # operator is then factorised at -1e-4 lam_scale, as before.
+        sigma = lam_rigid
+        shifted: Any = None if sturm_method == "dense" else _banded_cholesky(K, M, lam_rigid)
+        if shifted is not None:
+            n_rigid = 0
+        else:
+            shifted = None if sturm_method == "dense" else _symmetric_lu(K, M, lam_rigid)
+            if shifted is not None:
+                n_rigid = int(np.count_nonzero(shifted.U.diagonal() < 0))
+            else:
+                n_rigid = sturm_count(K, M, lam_rigid, method=sturm_method)
+            if n_rigid or shifted is None:
+                sigma = -1e-4 * lam_scale
+                shifted = None if sturm_method == "dense" else _symmetric_lu(K, M, sigma)
         n_flex = min(n_req, n - n_rigid)
         if n_flex < 1:
             raise InputError(f"the model has no flexible modes ({n_rigid} rigid of {n} dofs)")
@@ -425,7 +446,6 @@ def modal_analysis(
             lam, vec = lam[:end], vec[:, :end]
             checked = True
         else:
-            sigma = -1e-4 * lam_scale
             lam, vec, checked = _solve_checked(
                 K,
                 M,
@@ -435,6 +455,7 @@ def modal_analysis(
                 bool(check),
                 sturm_method,
                 bool(complete_clusters),
+                shifted,
             )
     lam = np.asarray(lam, float)
     vec = np.asarray(vec, float)
@@ -515,6 +536,7 @@ def _solve_checked(
     check: bool,
     sturm_method: str,
     complete: bool = True,
+    shifted: Any = None,
 ) -> tuple[Array, Array, bool]:
     """``k`` lowest eigenpairs by shift-invert Lanczos, verified by a Sturm count.
 
@@ -527,7 +549,7 @@ def _solve_checked(
     extra = max(3, k // 4)
     for attempt in range(3):
         ks = min(n - 2, k + extra)
-        lam, vec = _eigsh(K, M, ks, sigma, tol)
+        lam, vec = _eigsh(K, M, ks, sigma, tol, shifted)
         end = _cluster_end(lam, k) if complete else k
         if not check and end < ks:
             return lam[:end], vec[:, :end], False
@@ -560,7 +582,87 @@ def _solve_checked(
     )
 
 
-def _eigsh(K: Any, M: Any, k: int, sigma: float, tol: float) -> tuple[Array, Array]:
+class _BandedCholesky:
+    """``A⁻¹ b`` from the banded Cholesky factor of a symmetric matrix in RCM order."""
+
+    def __init__(self, factor: Array, perm: NDArray[np.intp]) -> None:
+        self._factor = factor
+        self._perm = perm
+        self._inv = np.argsort(perm)
+
+    def solve(self, b: Array) -> Array:
+        """``A⁻¹ b`` for ``b`` (n,) or (n, k)."""
+        x = sla.cho_solve_banded((self._factor, False), b[self._perm], check_finite=False)
+        out: Array = x[self._inv]
+        return out
+
+
+#: Largest band storage ``(bandwidth + 1) * n`` of :func:`_banded_cholesky` [entries].
+_MAX_BAND_ENTRIES = 30_000_000
+
+
+def _banded_cholesky(K: Any, M: Any, shift: float) -> _BandedCholesky | None:
+    """Banded Cholesky (LAPACK ``dpbtrf``) of ``K - shift M`` in reverse Cuthill-McKee
+    order; None when the matrix is not positive definite (an eigenvalue at or below
+    ``shift``) or its band is too wide to pay off.
+
+    References
+    ----------
+    E. Cuthill, J. McKee, "Reducing the bandwidth of sparse symmetric matrices", Proc. 24th
+    ACM National Conf. (1969) 157-172; Anderson et al., LAPACK Users' Guide (1999) ``xPBTRF``.
+    """
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    A = (sp.csr_matrix(K) - shift * sp.csr_matrix(M)).tocsr()
+    n = A.shape[0]
+    perm = reverse_cuthill_mckee(A, symmetric_mode=True)
+    U = sp.triu(A[perm][:, perm]).tocoo()
+    bw = int(np.max(U.col - U.row)) if U.nnz else 0
+    if (bw + 1) * n > _MAX_BAND_ENTRIES or bw > n // 3:
+        return None
+    ab = np.zeros((bw + 1, n))
+    ab[bw + U.row - U.col, U.col] = U.data
+    try:
+        factor = sla.cholesky_banded(ab, lower=False, overwrite_ab=True, check_finite=False)
+    except sla.LinAlgError:
+        return None
+    if not np.all(np.isfinite(factor[bw])) or np.any(factor[bw] <= 0):
+        return None
+    return _BandedCholesky(np.asarray(factor), np.asarray(perm))
+
+
+def _symmetric_lu(K: Any, M: Any, shift: float) -> Any:
+    """SuperLU of ``K - shift M`` with a symmetric ordering and diagonal pivots, or None.
+
+    Its ``U`` diagonal holds the LDLᵀ pivots (the Sturm count of :func:`sturm_count`);
+    None when SuperLU pivoted off the diagonal or met a zero pivot.  A symmetric minimum
+    degree ordering also fills less than SuperLU's default (COLAMD) for these matrices.
+    """
+    A = (sp.csc_matrix(K) - shift * sp.csc_matrix(M)).tocsc()
+    try:
+        lu = spla.splu(
+            A,
+            permc_spec="MMD_AT_PLUS_A",
+            diag_pivot_thresh=0.0,
+            options={"SymmetricMode": True},
+        )
+    except RuntimeError:
+        return None
+    if not np.array_equal(lu.perm_r, lu.perm_c):
+        return None
+    d = lu.U.diagonal()
+    if not (np.all(np.isfinite(d)) and np.all(d != 0)):
+        return None
+    return lu
+
+
+def _eigsh(
+    K: Any, M: Any, k: int, sigma: float, tol: float, shifted: Any = None
+) -> tuple[Array, Array]:
+    """``k`` eigenpairs nearest ``sigma`` by shift-invert Lanczos (ARPACK mode 3).
+
+    ``shifted`` is an LU of ``K - sigma M`` to apply the inverse with (default: eigsh's).
+    """
     n = K.shape[0]
     ncv = min(n - 1, max(2 * k + 1, k + 20))
     # A start vector seeded by the problem size: the converged pairs depend on the start
@@ -568,7 +670,14 @@ def _eigsh(K: Any, M: Any, k: int, sigma: float, tol: float) -> tuple[Array, Arr
     # so only a start fixed here makes a model's modes independent of what ran before.
     v0 = np.random.default_rng(n).standard_normal(n)
     try:
-        lam, vec = spla.eigsh(K, k=k, M=M, sigma=sigma, which="LM", ncv=ncv, tol=tol, v0=v0)
+        opinv = (
+            None
+            if shifted is None
+            else spla.LinearOperator((n, n), matvec=shifted.solve, dtype=np.float64)
+        )
+        lam, vec = spla.eigsh(
+            K, k=k, M=M, sigma=sigma, which="LM", ncv=ncv, tol=tol, v0=v0, OPinv=opinv
+        )
     except spla.ArpackNoConvergence as exc:
         raise ConvergenceError(f"eigsh did not converge for {k} modes: {exc}") from None
     order = np.argsort(lam)

@@ -2,9 +2,9 @@
 
 The response of every mode to a half-sine force pulse is integrated in closed form, so
 the samples are the exact continuous response at the sample times (no hold assumption,
-no integration error); noise is added afterwards.  A later virtual test of an FE model or
-a smart link builds its :class:`~flexpkm.systems.ModalSystem` and calls
-:func:`simulate_hammer_test`.
+no integration error); noise is added afterwards.  The virtual tests of a machine's FE
+model (:func:`flexpkm.ema.simulate_machine_test`) build its
+:class:`~flexpkm.systems.ModalSystem` and call :func:`simulate_hammer_test`.
 
 Partial fractions
 -----------------
@@ -46,6 +46,15 @@ __all__ = ["half_sine", "simulate_hammer_test"]
 
 #: Oversampling factor of the anti-aliased acquisition.
 _OVERSAMPLING = 8
+
+
+def record_length(fs: float, duration: float) -> tuple[float, int]:
+    """Checked sampling frequency [Hz] and number of samples ``round(duration * fs)``."""
+    fs = check_positive("fs", fs)
+    n_t = round(check_positive("duration", duration) * fs)
+    if n_t < 16 or n_t > 50_000_000:
+        raise InputError(f"duration * fs must give 16 .. 5e7 samples, got {n_t}")
+    return fs, n_t
 
 
 def half_sine(t: NDArray[Any], t_hit: float, width: float, amplitude: float) -> NDArray[Any]:
@@ -202,6 +211,7 @@ def simulate_hammer_test(
     amplitude: float = 100.0,
     amplitude_spread: float = 0.2,
     noise: float = 0.0,
+    noise_floor: float = 0.0,
     force_noise: float = 0.0,
     double_hits: Sequence[int] = (),
     double_hit_delay: float = 4e-3,
@@ -242,6 +252,11 @@ def simulate_hammer_test(
         Standard deviation of the white Gaussian noise added to each response channel,
         relative to the RMS of the channel's noise-free signal over the record [-]
         (0.02 = "2 % noise", the usual definition in identification studies).
+    noise_floor : float
+        Smallest noise standard deviation of a response channel, relative to the RMS of
+        the largest response channel [-] (a sensor's noise floor: 1e-3 is a 60 dB dynamic
+        range).  Without it a channel that sees almost nothing (a direction no mode moves
+        for this hit) gets noise relative to its own round-off-sized signal.
     force_noise : float
         The same for the force channel.
     double_hits : sequence of int
@@ -287,16 +302,13 @@ def simulate_hammer_test(
         )
     k = QUANTITIES[quantity]
     n_hits = check_int("n_hits", n_hits, lo=1, hi=10_000)
-    fs = check_positive("fs", fs)
-    duration = check_positive("duration", duration)
-    n_t = round(duration * fs)
-    if n_t < 16 or n_t > 50_000_000:
-        raise InputError(f"duration * fs must give 16 .. 5e7 samples, got {n_t}")
+    fs, n_t = record_length(fs, duration)
     width = check_positive("pulse_width", pulse_width)
     pre = check_nonnegative("pretrigger", pretrigger)
     amp = check_positive("amplitude", amplitude)
     spread = check_real("amplitude_spread", amplitude_spread, lo=0.0, hi=0.99)
     noise = check_nonnegative("noise", noise)
+    floor = check_nonnegative("noise_floor", noise_floor)
     force_noise = check_nonnegative("force_noise", force_noise)
     delay = check_positive("double_hit_delay", double_hit_delay)
     ratio = check_nonnegative("double_hit_ratio", double_hit_ratio)
@@ -322,9 +334,10 @@ def simulate_hammer_test(
         if h in doubles:
             pulses.append((pre + delay, ratio * a))
         f, y = _acquire(terms, pulses, n_t, fs, anti_alias)
-        if noise:
+        if noise or floor:
             rms = np.sqrt(np.mean(y**2, axis=1, keepdims=True))
-            y = y + noise * rms * rng.standard_normal(y.shape)
+            std = np.maximum(noise * rms, floor * float(np.max(rms)))
+            y = y + std * rng.standard_normal(y.shape)
         if force_noise:
             f = f + force_noise * np.sqrt(np.mean(f**2)) * rng.standard_normal(n_t)
         if fsc is not None:

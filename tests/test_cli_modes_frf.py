@@ -23,9 +23,9 @@ def test_modes_json_matches_library() -> None:
     r = run_cli("modes", "--model", "prototype3", "--config", "AA", "--modes", "5", "--json")
     assert r.exit_code == 0, r.stderr
     data = json.loads(r.stdout)
-    assert {"freq_hz", "zeta", "rigid_modes", "configuration"} <= set(data)
+    assert {"natural_freq_hz", "zeta", "rigid_modes", "configuration"} <= set(data)
     ref = modal_analysis(assemble(machine_frame(load_model("prototype3"), "AA").frame), 5)
-    np.testing.assert_allclose(data["freq_hz"], ref.freq_hz, rtol=1e-9)
+    np.testing.assert_allclose(data["natural_freq_hz"], ref.freq_hz, rtol=1e-9)
     assert data["rigid_modes"] == 0
     assert data["configuration"]["name"] == "AA"
 
@@ -39,7 +39,9 @@ def test_modes_table_and_pose_and_joints() -> None:
     )
     r3 = run_cli("modes", "--model", "prototype3", "--config", "Home", "--modes", "3", "--json")
     np.testing.assert_allclose(
-        json.loads(r2.stdout)["freq_hz"], json.loads(r3.stdout)["freq_hz"], rtol=1e-9
+        json.loads(r2.stdout)["natural_freq_hz"],
+        json.loads(r3.stdout)["natural_freq_hz"],
+        rtol=1e-9,
     )
 
 
@@ -52,11 +54,11 @@ def test_joints_and_pose_are_given_in_degrees() -> None:
     mf = machine_frame(model, joints=joints)
     np.testing.assert_allclose(by_joints["configuration"]["theta_deg"], [15.0, -15.0, 15.0])
     ref = modal_analysis(assemble(mf.frame), 4)
-    np.testing.assert_allclose(by_joints["freq_hz"], ref.freq_hz, rtol=1e-12)
+    np.testing.assert_allclose(by_joints["natural_freq_hz"], ref.freq_hz, rtol=1e-12)
     pose = mf.configuration.to_dict()["pose"]
-    text = ",".join(repr(pose[k]) for k in ("x", "y", "z", "a_deg", "b_deg", "c_deg"))
+    text = ",".join(repr(pose[k]) for k in ("x_m", "y_m", "z_m", "a_deg", "b_deg", "c_deg"))
     by_pose = json.loads(run_cli("modes", "--pose", text, *args).stdout)
-    np.testing.assert_allclose(by_pose["freq_hz"], ref.freq_hz, rtol=1e-9)
+    np.testing.assert_allclose(by_pose["natural_freq_hz"], ref.freq_hz, rtol=1e-9)
 
 
 def test_modes_set_override_changes_result() -> None:
@@ -73,7 +75,7 @@ def test_modes_set_override_changes_result() -> None:
             "materials.aluminium.youngs_modulus=280e9",
         ).stdout
     )
-    assert b["freq_hz"][0] > a["freq_hz"][0]
+    assert b["natural_freq_hz"][0] > a["natural_freq_hz"][0]
 
 
 def test_frf_json_layout_and_values(tmp_path: Path) -> None:
@@ -94,19 +96,23 @@ def test_frf_json_layout_and_values(tmp_path: Path) -> None:
     )
     assert r.exit_code == 0, r.stderr
     data = json.loads(r.stdout)
-    assert set(data["H"]) >= {"xx", "xy", "xz", "yy", "yz", "zz", "yx", "zx", "zy"}
+    assert set(data["receptance_m_per_N"]) >= {"xx", "xy", "xz", "yy", "yz", "zz", "yx", "zx", "zy"}
     assert set(data["min_dynamic_stiffness_N_per_m"]) == {"x", "y", "z"}
     assert len(data["freq_hz"]) == 50 and abs(data["freq_hz"][-1] - 500) < 1e-9
     fe = assemble(machine_frame(load_model("prototype2"), "BB").frame)
-    ref = frf_modal(modal_analysis(fe, 30), 2 * np.pi * np.asarray(data["freq_hz"]))
-    np.testing.assert_allclose(data["H"]["xy"]["re"], ref.H[0, 1].real, rtol=1e-9, atol=1e-18)
+    # the default is the exact modal FRF: the truncated modes' residual compliance included
+    assert data["residual_compliance"] is True
+    w = 2 * np.pi * np.asarray(data["freq_hz"])
+    ref = frf_modal(modal_analysis(fe, 30), w, residual=True)
+    got = data["receptance_m_per_N"]["xy"]["re"]
+    np.testing.assert_allclose(got, ref.H[0, 1].real, rtol=1e-9, atol=1e-18)
     assert png.stat().st_size > 1000
 
 
 def test_frf_direct_and_frame() -> None:
     r = run_cli("frf", "--model", "mmt", "--method", "direct", "--n-freq", "20")
     assert r.exit_code == 0, r.stderr
-    assert "min dyn. stiffness" in r.stdout
+    assert "min dynamic stiffness" in r.stdout
     # --json: the direct solution with Rayleigh damping from the library's two-point fit
     r = run_cli("frf", "--model", "mmt", "--method", "direct", "--n-freq", "20", "--json")
     data = json.loads(r.stdout)
@@ -115,7 +121,9 @@ def test_frf_direct_and_frame() -> None:
     w = 2 * np.pi * np.asarray(data["freq_hz"])
     ab = rayleigh_coefficients(float(np.mean(modes.zeta)), float(modes.omega[0]), float(w[-1]))
     ref = frf_direct(fe, w, rayleigh=ab)
-    np.testing.assert_allclose(data["H"]["zz"]["im"], ref.H[2, 2].imag, rtol=1e-9, atol=1e-18)
+    np.testing.assert_allclose(
+        data["receptance_m_per_N"]["zz"]["im"], ref.H[2, 2].imag, rtol=1e-9, atol=1e-18
+    )
     assert data["method"] == "direct"
     r = run_cli("modes", "--frame", "portal_frame", "--modes", "3", "--json")
     assert r.exit_code == 0, r.stderr
@@ -149,7 +157,7 @@ def test_frf_direct_and_frame() -> None:
         (("frf", "--fmax-hz", "nan"), "--fmax-hz must be a finite number"),
         (("frf", "--fmax-hz", "0"), "--fmax-hz must be > 0"),
         (("frf", "--n-freq", "1"), "--n-freq must be >= 2"),
-        (("frf", "--n-freq", "200001"), "--n-freq must be <= 200000"),
+        (("frf", "--n-freq", "20001"), "--n-freq must be <= 20000"),
         (("frf", "--plot", ""), "--plot must end in"),  # was silently ignored (exit 0)
         (("modes", "--set", "link.outer_diameter=1e300"), "link.outer_diameter must be <="),
         # the pose message was a multi-line numpy repr
@@ -167,7 +175,9 @@ def test_frf_rotations_gives_6x6() -> None:
     r = run_cli("frf", "--model", "mmt", "--rotations", "--n-freq", "10", "--json")
     assert r.exit_code == 0, r.stderr
     data = json.loads(r.stdout)
-    assert len(data["H"]) == 36
+    assert len(data["receptance_m_per_N"]) == 9  # translation x translation [m/N]
+    rot = data["rotational"]
+    assert len(rot["receptance_rad_per_N_m"]) == 9 and len(rot["receptance_m_per_N_m"]) == 9
     assert set(data["min_dynamic_stiffness_N_per_m"]) == {"x", "y", "z"}
 
 

@@ -16,9 +16,8 @@ SMART = load_model("smartlink", kind="smartlink")
 
 KEYS = {
     "tip_mass_scale",
-    "omega_rad_s",
-    "freq_hz",
-    "residues",
+    "natural_freq_hz",
+    "residues_rad2_per_s2",
     "state_controllability_index",
     "output_controllability_index",
 }
@@ -27,15 +26,17 @@ KEYS = {
 def test_json_per_tip_mass_matches_library() -> None:
     res = run_cli("smartlink", "--tip-mass-scale", "1,4", "--json")
     assert res.exit_code == 0, res.stderr
-    data = json.loads(res.stdout)
+    doc = json.loads(res.stdout)
+    assert doc["model"] == "smartlink" and doc["controllability_map"] is None
+    data = doc["results"]
     assert [d["tip_mass_scale"] for d in data] == [1.0, 4.0]
     study = smartlink_study(SMART, [1.0, 4.0])
     for k, rec in enumerate(data):
         assert set(rec) >= KEYS
-        assert len(rec["residues"]) == 3 and len(rec["residues"][0]) == 3
-        assert np.allclose(rec["omega_rad_s"], study.omega[k], rtol=1e-12)
-        assert np.allclose(rec["freq_hz"], study.omega[k] / (2 * np.pi), rtol=1e-12)
-        assert np.allclose(rec["residues"], study.residues[k], rtol=1e-12)
+        res_k = rec["residues_rad2_per_s2"]
+        assert len(res_k) == 3 and len(res_k[0]) == 3
+        assert np.allclose(rec["natural_freq_hz"], study.omega[k] / (2 * np.pi), rtol=1e-12)
+        assert np.allclose(res_k, study.residues[k], rtol=1e-12)
         assert np.allclose(rec["state_controllability_index"], study.state_index[k], rtol=1e-9)
 
 
@@ -45,11 +46,13 @@ def test_pair_modes_uniform_and_set() -> None:
         "--set", "beam.length=0.17",
     )  # fmt: skip
     assert res.exit_code == 0, res.stderr
-    (rec,) = json.loads(res.stdout)
+    (rec,) = json.loads(res.stdout)["results"]
     assert rec["pairs"] == [2] and rec["uniform"] is True
-    assert len(rec["omega_rad_s"]) == 4 and len(rec["residues"]) == 1
+    assert len(rec["natural_freq_hz"]) == 4 and len(rec["residues_rad2_per_s2"]) == 1
     ref = smartlink_study(SMART, [1.0], pairs=[2], n_modes=4, uniform=True)
-    assert not np.allclose(rec["omega_rad_s"], ref.omega[0])  # beam.length override applied
+    assert not np.allclose(
+        rec["natural_freq_hz"], ref.omega[0] / (2 * np.pi)
+    )  # beam.length override applied
 
 
 def test_table_output() -> None:
@@ -119,7 +122,9 @@ def test_sweep_map_matches_library() -> None:
         "smartlink", "--tip-mass-scale", "0,1", "--sweep", "beam.thickness=0.0018,0.002", "--json"
     )
     assert res.exit_code == 0, res.stderr
-    data = json.loads(res.stdout)
+    doc = json.loads(res.stdout)
+    assert [r["tip_mass_scale"] for r in doc["results"]] == [0.0, 1.0]  # the same layout
+    data = doc["controllability_map"]
     ref = controllability_sweep(
         SMART,
         np.array([0.0, 1.0]),
@@ -147,3 +152,15 @@ def test_sweep_bad_spec_exit_2(spec: str, fragment: str) -> None:
     assert res.exit_code == 2
     assert fragment in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_largest_tip_mass_range_is_refused_up_front_with_the_estimate() -> None:
+    """``linspace:0:10:100000`` (the most values a range may have) would take ~25 min: it
+    is refused before any work, naming the option, the estimate and the limit (issue 15
+    item 1); below the limit the work runs in chunks with progress on stderr."""
+    res = run_cli("smartlink", "--tip-mass-scale", "linspace:0:10:100000", "--json")
+    assert res.exit_code == 2
+    line = res.stderr.strip()
+    assert line.startswith("error: --tip-mass-scale: 100000 tip masses") and "min" in line
+    assert "at most" in line and len(line.splitlines()) == 1
+    assert json.loads(res.stdout)["error"] == line.removeprefix("error: ")

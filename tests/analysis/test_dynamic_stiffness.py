@@ -157,30 +157,30 @@ def test_to_dict_layout_and_plot(tmp_path: Path) -> None:
     d = res.to_dict()
     assert set(d) >= {
         "freq_hz",
-        "receptance_m_per_n",
+        "receptance_m_per_N",
         "natural_freq_hz",
-        "min_dynamic_stiffness_n_per_m",
+        "min_dynamic_stiffness_N_per_m",
         "compliance_peaks",
     }
     assert "rotational" not in d
-    assert set(d["receptance_m_per_n"]) == {a + b for a in "xyz" for b in "xyz"}
-    zz = d["receptance_m_per_n"]["zz"]
-    assert set(d["receptance_m_per_n"]["xy"]) == {"re", "im"} and len(zz["re"]) == 50
-    assert set(d["min_dynamic_stiffness_n_per_m"]) == {"x", "y", "z"}
+    assert set(d["receptance_m_per_N"]) == {a + b for a in "xyz" for b in "xyz"}
+    zz = d["receptance_m_per_N"]["zz"]
+    assert set(d["receptance_m_per_N"]["xy"]) == {"re", "im"} and len(zz["re"]) == 50
+    assert set(d["min_dynamic_stiffness_N_per_m"]) == {"x", "y", "z"}
     np.testing.assert_allclose(d["freq_hz"], res.freq_hz)
     np.testing.assert_allclose(d["natural_freq_hz"], modes.freq_hz)
     top = d["compliance_peaks"]["z"][0]
-    assert 1.0 / top["receptance_abs_m_per_n"] == pytest.approx(
-        d["min_dynamic_stiffness_n_per_m"]["z"], rel=1e-12
+    assert 1.0 / top["receptance_abs_m_per_N"] == pytest.approx(
+        d["min_dynamic_stiffness_N_per_m"]["z"], rel=1e-12
     )
     json.dumps(d)
     six = frf_modal(modes, w, point="tip", rotations=True)
     assert six.H.shape == (6, 6, 50)
     d6 = six.to_dict()
-    assert set(d6["min_dynamic_stiffness_n_per_m"]) == {"x", "y", "z"}
+    assert set(d6["min_dynamic_stiffness_N_per_m"]) == {"x", "y", "z"}
     rot = d6["rotational"]
-    assert set(rot["min_dynamic_stiffness_n_m_per_rad"]) == {"rx", "ry", "rz"}
-    assert len(rot["receptance_rad_per_n_m"]) == 9 and len(rot["receptance_m_per_n_m"]) == 9
+    assert set(rot["min_dynamic_stiffness_N_m_per_rad"]) == {"rx", "ry", "rz"}
+    assert len(rot["receptance_rad_per_N_m"]) == 9 and len(rot["receptance_m_per_N_m"]) == 9
     from flexpkm.plotting import new_figure, save_figure
 
     fig, ax = new_figure()

@@ -19,7 +19,9 @@ def test_json_records() -> None:
         "--modes", "3", "--json",
     )  # fmt: skip
     assert res.exit_code == 0, res.stderr
-    recs = json.loads(res.stdout)
+    doc = json.loads(res.stdout)
+    assert doc["model"] == "mmt" and doc["link"]["length_m"] == pytest.approx(0.23)
+    recs = doc["results"]
     assert [(r["shape"], r["mass_ratio"]) for r in recs] == [
         ("fixed-mass", 0.5),
         ("fixed-mass", 2.0),
@@ -27,22 +29,20 @@ def test_json_records() -> None:
         ("pinned-mass", 2.0),
     ]
     assert set(recs[0]) == {
-        "shape", "mass_ratio", "rotary_inertia_ratio", "beta_L", "omega_rad_s", "freq_hz",
-        "rigid_modes",
+        "shape", "mass_ratio", "rotary_inertia_ratio", "beta_L", "natural_freq_hz", "rigid_modes",
     }  # fmt: skip
     assert recs[2]["rigid_modes"] == 1
     # the numbers are the library's
     link = LinkProperties.from_model(load_model("mmt"))
     ref = shape_sweep("pinned-mass", [2.0], 3).freq_hz(link)[0]
-    assert recs[3]["freq_hz"] == pytest.approx(list(ref), rel=1e-12)
+    assert recs[3]["natural_freq_hz"] == pytest.approx(list(ref), rel=1e-12)
     for r in recs:
         assert r["beta_L"] == sorted(r["beta_L"])
-        assert r["freq_hz"][0] == pytest.approx(r["omega_rad_s"][0] / (2 * math.pi))
 
 
 def test_all_default_mass_ratio_and_table() -> None:
     res = run_cli("shapes", "--shape", "all", "--modes", "2", "--json")
-    recs = json.loads(res.stdout)
+    recs = json.loads(res.stdout)["results"]
     assert len(recs) == 8
     model = load_model("mmt")
     assert all(r["mass_ratio"] == pytest.approx(model.mass_ratio) for r in recs)
@@ -59,10 +59,10 @@ def test_logspace_set_and_plot(tmp_path: Path) -> None:
         "--plot", str(out),
     )  # fmt: skip
     assert res.exit_code == 0, res.stderr
-    recs = json.loads(res.stdout)
+    recs = json.loads(res.stdout)["results"]
     assert len(recs) == 20
     # 200 GPa reproduces the thesis's 1698.8 Hz (section 2.2.2)
-    assert recs[0]["freq_hz"][0] == pytest.approx(1698.8, rel=1e-3)
+    assert recs[0]["natural_freq_hz"][0] == pytest.approx(1698.8, rel=1e-3)
     assert out.stat().st_size > 1000
 
 
@@ -74,8 +74,9 @@ def test_rotary_inertia_ratio() -> None:
             "--rotary-inertia-ratio", "0.1", "--json",
         ).stdout
     )  # fmt: skip
-    assert b[0]["rotary_inertia_ratio"] == 0.1
-    assert all(x < y for x, y in zip(b[0]["beta_L"], a[0]["beta_L"], strict=True))
+    ra, rb = a["results"][0], b["results"][0]
+    assert rb["rotary_inertia_ratio"] == 0.1
+    assert all(x < y for x, y in zip(rb["beta_L"], ra["beta_L"], strict=True))
 
 
 @pytest.mark.parametrize(

@@ -153,8 +153,7 @@ def test_link_properties_from_model() -> None:
     sw = shape_sweep("fixed-mass", [model.mass_ratio], 2)
     rec = sw.records(link)[0]
     assert rec["shape"] == "fixed-mass"
-    assert rec["freq_hz"][0] == pytest.approx(rec["omega_rad_s"][0] / (2 * math.pi))
-    assert rec["omega_rad_s"][0] == pytest.approx(
+    assert 2 * math.pi * rec["natural_freq_hz"][0] == pytest.approx(
         rec["beta_L"][0] ** 2 * math.sqrt(link.EI / (link.mass_per_length * 0.23**4))
     )
 

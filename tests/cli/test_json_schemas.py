@@ -54,5 +54,5 @@ def test_errors_are_json_with_json() -> None:
 
 
 def test_unit_suffixes() -> None:
-    assert js.unit_of("freq_hz") == "Hz" and js.unit_of("min_dynamic_stiffness_n_per_m") == "N/m"
-    assert js.unit_of("receptance_abs_m_per_n") == "m/N" and js.unit_of("zeta") is None
+    assert js.unit_of("freq_hz") == "Hz" and js.unit_of("min_dynamic_stiffness_N_per_m") == "N/m"
+    assert js.unit_of("receptance_abs_m_per_N") == "m/N" and js.unit_of("zeta") is None

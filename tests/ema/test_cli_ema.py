@@ -49,10 +49,10 @@ def test_fit_json_is_the_library_result(test_file: Path, tmp_path: Path) -> None
         estimate_frf(read_uff(test_file).time, exp_window_end=0.05),
         (2 * np.pi * 10, 2 * np.pi * 400),
     ).modes
-    assert [m["freq_hz"] for m in data["modes"]] == pytest.approx(list(lib.freq_hz), rel=1e-12)
+    assert [m["natural_freq_hz"] for m in data["modes"]] == pytest.approx(list(lib.freq_hz), rel=1e-12)
     assert [m["zeta"] for m in data["modes"]] == pytest.approx(list(lib.zeta), rel=1e-12)
-    assert {"freq_hz", "zeta", "quality"} <= set(data["modes"][0])
-    np.testing.assert_allclose([m["freq_hz"] for m in data["modes"]], FIVE_F, rtol=1e-3)
+    assert {"natural_freq_hz", "zeta", "quality"} <= set(data["modes"][0])
+    np.testing.assert_allclose([m["natural_freq_hz"] for m in data["modes"]], FIVE_F, rtol=1e-3)
     shapes = read_uff(tmp_path / "m.uff").modes
     assert shapes is not None and shapes.n_modes == 5
 
@@ -172,7 +172,7 @@ def test_simulate_test_json_is_the_library_result(
         duration=2.0,
         seed=7,
     )
-    assert data["truth"]["freq_hz"] == pytest.approx(list(lib.truth.modes.freq_hz), rel=1e-12)
+    assert data["truth"]["natural_freq_hz"] == pytest.approx(list(lib.truth.modes.freq_hz), rel=1e-12)
     assert data["nodes"] == {"1": "tcp", "2": "C"} and data["n_records"] == 9
     assert data["out"] == str(out)
     back = read_time_records(out)
@@ -236,8 +236,8 @@ def test_smartlink_chirp_cli(tmp_path: Path) -> None:
     res = run_cli("ema", "fit", str(out), "--band", "10:1000", "--no-force-window", "--json")
     assert res.exit_code == 0, res.stderr
     fit = json.loads(res.stdout)
-    freqs = [m["freq_hz"] for m in fit["modes"]]
-    np.testing.assert_allclose(freqs, data["truth"]["freq_hz"][:3], rtol=1e-3)
+    freqs = [m["natural_freq_hz"] for m in fit["modes"]]
+    np.testing.assert_allclose(freqs, data["truth"]["natural_freq_hz"][:3], rtol=1e-3)
     # the FRF residual: the modal damping of the smart link's model (1 %) from a 2 % start
     frf = tmp_path / "frf.uff"
     args = ["ema", "frf", str(out), "--no-force-window", "--out", str(frf)]

@@ -128,6 +128,6 @@ def test_modal_table_frf_matches_modal_sum() -> None:
     acc = table.frf(w, "accelerance")
     np.testing.assert_allclose(acc, -(w**2) * sysm.frf(w), rtol=1e-12, atol=1e-14)
     d = table.to_dict()
-    assert [m["freq_hz"] for m in d["modes"]] == pytest.approx(list(FIVE_F))
+    assert [m["natural_freq_hz"] for m in d["modes"]] == pytest.approx(list(FIVE_F))
     with pytest.raises(InputError, match="sorted"):
         ModalTable(2 * np.pi * FIVE_F[::-1], FIVE_Z, phi, chans)

@@ -117,7 +117,7 @@ def test_machine_test_round_trips_as_uff_58(tmp_path: Path) -> None:
     assert test.references[0].node == 2  # C is node 2
     d = test.to_dict()
     assert d["nodes"] == {"1": "tcp", "2": "C"} and d["n_records"] == 2
-    assert d["truth"]["freq_hz"] == pytest.approx(list(test.truth.modes.freq_hz))
+    assert d["truth"]["natural_freq_hz"] == pytest.approx(list(test.truth.modes.freq_hz))
     with pytest.raises(InputError, match="not measured"):
         simulate_machine_test(P3, setup, hits=[("H1", "x")])
     with pytest.raises(InputError, match="twice"):

@@ -106,8 +106,8 @@ def test_cli_model_show_json_and_error() -> None:
     res = run_cli("model", "show", "mmt", "--json", "--set", "link.length=0.25")
     assert res.exit_code == 0, res.stderr
     data = json.loads(res.stdout)
-    assert data["link"]["length"] == 0.25
-    assert data == model_to_dict(load_model("mmt", ["link.length=0.25"]))
+    assert data["model"]["link"]["length"] == 0.25
+    assert data["model"] == model_to_dict(load_model("mmt", ["link.length=0.25"]))
     bad = run_cli("model", "show", "mmt", "--set", "link.nope=1")
     assert bad.exit_code == 2
     assert "unknown --set key 'link.nope'" in bad.stderr

@@ -40,7 +40,7 @@ ExpOption = Annotated[
     float | None,
     typer.Option(
         "--exp-window",
-        help="End value of an exponential window on all channels (e.g. 0.05); its damping "
+        help="End value [-] of an exponential window on all channels (e.g. 0.05); its damping "
         "is removed from the identified modes.",
     ),
 ]
@@ -147,7 +147,7 @@ ModesOption = Annotated[
     int | None, typer.Option("--modes", help="Model modes (default 30 PKM, 6 smart link).")
 ]
 TipMassOption = Annotated[
-    float, typer.Option("--tip-mass-scale", help="Smart link: tip mass / nominal.")
+    float, typer.Option("--tip-mass-scale", help="Smart link: tip mass / nominal [-].")
 ]
 
 
@@ -374,7 +374,7 @@ def register(app: typer.Typer) -> None:
         for e in d["modes"]:
             table.add_row(
                 str(e["mode"]),
-                f"{e['freq_hz']:.3f}",
+                f"{e['natural_freq_hz']:.3f}",
                 f"{100 * e['zeta']:.3f}",
                 f"{e['quality']:.2f}",
                 f"{e['reconstruction_error']:.3f}",
@@ -406,11 +406,11 @@ def register(app: typer.Typer) -> None:
             int, typer.Option("--hits", help="Hits per position (chirp periods): averages.")
         ] = 5,
         noise: Annotated[
-            float, typer.Option("--noise", help="Sensor noise / channel RMS (0.02 = 2 %).")
+            float, typer.Option("--noise", help="Sensor noise / channel RMS [-] (0.02 = 2 %).")
         ] = 0.02,
         noise_floor: Annotated[
             float,
-            typer.Option("--noise-floor", help="Sensor noise floor / largest channel's RMS."),
+            typer.Option("--noise-floor", help="Sensor noise floor / largest channel's RMS [-]."),
         ] = 1e-3,
         double_hit: Annotated[
             list[int] | None,
@@ -494,7 +494,7 @@ def register(app: typer.Typer) -> None:
         )
         typer.echo("nodes: " + ", ".join(f"{k} = {v}" for k, v in data["nodes"].items()))
         typer.echo(
-            "model modes [Hz]: " + ", ".join(f"{f:.2f}" for f in data["truth"]["freq_hz"][:12])
+            "model modes [Hz]: " + ", ".join(f"{f:.2f}" for f in data["truth"]["natural_freq_hz"][:12])
         )
         if out is not None:
             typer.echo(f"wrote {out}")
@@ -537,7 +537,7 @@ def register(app: typer.Typer) -> None:
             bool, typer.Option("--no-damping", help="Do not take the test's modal damping.")
         ] = False,
         mac_min: Annotated[
-            float, typer.Option("--mac-min", help="Smallest MAC of a mode pair.")
+            float, typer.Option("--mac-min", help="Smallest MAC of a mode pair [-].")
         ] = 0.8,
         modes: ModesOption = None,
         out: Annotated[

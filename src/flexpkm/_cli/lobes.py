@@ -258,7 +258,7 @@ def register(app: typer.Typer) -> None:
             str | None,
             typer.Option(
                 "--band",
-                help=r"--frf with --method sdm: band FMIN:FMAX \[Hz] of the modal fit "
+                help="--frf with --method sdm: band FMIN:FMAX [Hz] of the modal fit "
                 "(default: all the data).",
             ),
         ] = None,
@@ -273,11 +273,11 @@ def register(app: typer.Typer) -> None:
             float,
             typer.Option(
                 "--feed-deg",
-                help=r"Machine: feed direction in the base x-y plane \[deg] from x.",
+                help="Machine: feed direction in the base x-y plane [deg] from x.",
             ),
         ] = 0.0,
         rpm: Annotated[
-            str, typer.Option("--rpm", help=r"Spindle speeds FROM:TO:N \[rpm].")
+            str, typer.Option("--rpm", help="Spindle speeds FROM:TO:N [rpm].")
         ] = "5000:25000:200",
         method: Annotated[
             str,
@@ -291,7 +291,7 @@ def register(app: typer.Typer) -> None:
         ] = None,
         depth_max_mm: Annotated[
             float | None,
-            typer.Option("--depth-max-mm", help=r"SDM: largest depth scanned \[mm]."),
+            typer.Option("--depth-max-mm", help="SDM: largest depth scanned [mm]."),
         ] = None,
         plot: PlotOption = None,
         json_out: JsonOption = False,

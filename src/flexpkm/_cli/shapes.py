@@ -142,7 +142,7 @@ def register(app: typer.Typer) -> None:
                     "link": {
                         "length_m": link.length,
                         "mass_kg": link.mass,
-                        "bending_stiffness_n_m2": link.EI,
+                        "bending_stiffness_N_m2": link.EI,
                     },
                     "results": records,
                 }

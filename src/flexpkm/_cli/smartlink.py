@@ -5,7 +5,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
 
 from flexpkm._cli._common import (
     JsonOption,
@@ -15,10 +14,80 @@ from flexpkm._cli._common import (
     parse_float_list,
     print_json,
 )
-from flexpkm._cli._output import Table
+from flexpkm._cli._output import Progress, Table, busy
 
 if TYPE_CHECKING:  # pragma: no cover
-    from flexpkm.analysis.controllability import ControllabilitySweep
+    from flexpkm.analysis.controllability import ControllabilitySweep, SmartLinkStudy
+    from flexpkm.models.smartlink import SmartLinkModel
+
+#: Most stepped-beam solves (tip masses x modes, see :func:`solve_cost_s`) one run may ask
+#: for: about 5 minutes on one core.  ``linspace:0:10:100000`` at 3 modes would take ~25 min.
+MAX_SOLVE_COST_S = 300.0
+
+#: Tip masses solved between two progress updates.
+CHUNK = 50
+
+
+def solve_cost_s(n_points: int, n_modes: int) -> float:
+    """Estimated time [s] of ``n_points`` smart-link solves of ``n_modes`` modes (measured
+    on one core of the development machine: 15 ms at 3 modes, 70 ms at 40 modes)."""
+    return n_points * (0.010 + 0.0015 * n_modes)
+
+
+def check_solve_budget(option: str, n_points: int, n_modes: int, *, per: str = "tip masses") -> None:
+    """Refuse up front a run above :data:`MAX_SOLVE_COST_S`, naming ``option`` and the
+    estimate."""
+    from flexpkm.errors import InputError
+
+    est = solve_cost_s(n_points, n_modes)
+    if est > MAX_SOLVE_COST_S:
+        most = int(MAX_SOLVE_COST_S / solve_cost_s(1, n_modes))
+        raise InputError(
+            f"{option}: {n_points} {per} at --modes {n_modes} would take about "
+            f"{est / 60:.0f} min (limit {MAX_SOLVE_COST_S / 60:.0f} min, i.e. at most {most} "
+            f"{per} at {n_modes} modes); split the range into several runs"
+        )
+
+
+def _study(
+    mdl: SmartLinkModel,
+    scales: list[float],
+    *,
+    pairs: list[int] | None,
+    n_modes: int,
+    uniform: bool,
+) -> SmartLinkStudy:
+    """:func:`smartlink_study` in chunks of :data:`CHUNK` tip masses, with progress."""
+    import dataclasses
+
+    import numpy as np
+
+    from flexpkm._validation import readonly
+    from flexpkm.analysis.controllability import smartlink_study
+
+    parts = []
+    with Progress("solving the smart link (tip masses)", len(scales)) as bar:
+        for i in range(0, len(scales), CHUNK):
+            chunk = scales[i : i + CHUNK]
+            parts.append(
+                smartlink_study(mdl, chunk, pairs=pairs, n_modes=n_modes, uniform=uniform)
+            )
+            bar.advance(len(chunk))
+    if len(parts) == 1:
+        return parts[0]
+
+    def cat(name: str) -> object:
+        return readonly(np.concatenate([getattr(p, name) for p in parts]))
+
+    return dataclasses.replace(
+        parts[0],
+        tip_mass_scale=cat("tip_mass_scale"),
+        omega=cat("omega"),
+        residues=cat("residues"),
+        state_index=cat("state_index"),
+        output_index=cat("output_index"),
+        links=tuple(link for p in parts for link in p.links),
+    )
 
 
 def parse_tip_mass_scales(text: str) -> list[float]:
@@ -87,19 +156,23 @@ def register(app: typer.Typer) -> None:
         for p in pairs or []:
             if not 1 <= p <= len(mdl.pzt):
                 raise InputError(f"--pair must be in 1..{len(mdl.pzt)}, got {p}")
-        console = Console(stderr=True)
+        check_solve_budget("--tip-mass-scale", len(scales), n_modes)
         if sweep_spec is not None:
             key, sep, values_text = sweep_spec.partition("=")
             if not sep or not key.strip() or not values_text.strip():
                 raise InputError(f"--sweep expects KEY=VALUES, got {sweep_spec!r}")
             values = parse_float_list("--sweep", values_text)
+            check_solve_budget("--sweep", len(values) * len(scales), n_modes, per="map points")
             try:  # name the option if the key (or a value) does not fit the model
                 for v in values:
                     with_overrides(mdl, {key.strip(): v})
             except ModelFileError as exc:
                 raise InputError(f"--sweep: {exc}") from None
-            with console.status(f"controllability map over {key.strip()}"):
-                result = controllability_sweep(
+        study = _study(mdl, scales, pairs=pairs, n_modes=n_modes, uniform=uniform)
+        cmap = None
+        if sweep_spec is not None:
+            with busy(f"controllability map over {key.strip()}"):
+                cmap = controllability_sweep(
                     mdl,
                     np.asarray(scales),
                     n_modes=n_modes,
@@ -111,20 +184,13 @@ def register(app: typer.Typer) -> None:
                 from flexpkm.plotting import new_figure, save_figure
 
                 fig, ax = new_figure()
-                result.plot(ax)
+                cmap.plot(ax)
                 save_figure(fig, plot)
-            if json_out:
-                print_json(result.to_dict())
-                return
-            _print_sweep(result, pairs)
-            return
-        with console.status("solving the smart link"):
-            study = smartlink_study(mdl, scales, pairs=pairs, n_modes=n_modes, uniform=uniform)
-        if plot:
+        elif plot:
             from flexpkm.plotting import save_figure
             from flexpkm.plotting.smartlink import smartlink_figure
 
-            with console.status("controllability sweep for the plot"):
+            with busy("controllability sweep for the plot"):
                 other = smartlink_study(
                     mdl, scales, pairs=pairs, n_modes=n_modes, uniform=not uniform
                 )
@@ -138,7 +204,16 @@ def register(app: typer.Typer) -> None:
             except OSError as exc:
                 raise InputError(f"--plot: cannot write {plot!r}: {exc}") from None
         if json_out:
-            print_json({"results": study.records()})
+            print_json(
+                {
+                    "model": mdl.name,
+                    **study.to_dict(),
+                    "controllability_map": None if cmap is None else cmap.to_dict(),
+                }
+            )
+            return
+        if cmap is not None:
+            _print_sweep(cmap, pairs)
             return
         table = Table(title=f"smart link {mdl.name}" + (" (uniform beam)" if uniform else ""))
         table.add_column("tip mass / nominal [-]")
@@ -161,7 +236,7 @@ def register(app: typer.Typer) -> None:
                 )
         table.print()
         if plot:
-            console.print(f"figure written to {plot}")
+            typer.echo(f"figure written to {plot}", err=True)
 
 
 def _print_sweep(result: ControllabilitySweep, pairs: list[int] | None) -> None:

@@ -234,16 +234,16 @@ def run_cmd(
         str | None,
         typer.Option(
             "--grid",
-            help=r"NAME=FROM:TO:N,... over joints (theta \[deg], q \[m]) or pose coordinates "
-            r"(x, y, z \[m], a, b, c \[deg]); others stay at home.",
+            help="NAME=FROM:TO:N,... over joints (theta [deg], q [m]) or pose coordinates "
+            "(x, y, z [m], a, b, c [deg]); others stay at home.",
         ),
     ] = None,
     poses: Annotated[
         str | None,
-        typer.Option("--poses", help=r"File of poses x,y,z \[m],a,b,c \[deg], one per line."),
+        typer.Option("--poses", help="File of poses x,y,z [m],a,b,c [deg], one per line."),
     ] = None,
     roll: Annotated[
-        str | None, typer.Option("--roll", help=r"Roll angles c \[deg] FROM:TO:N (poses only).")
+        str | None, typer.Option("--roll", help="Roll angles c [deg] FROM:TO:N (poses only).")
     ] = None,
     resume: Annotated[
         bool, typer.Option("--resume", help="Continue the sweep in --out (same sweep).")
@@ -263,7 +263,7 @@ def run_cmd(
     ] = None,
     scheduler_timeout: Annotated[
         float,
-        typer.Option("--scheduler-timeout", help=r"Seconds to wait for the scheduler \[s]."),
+        typer.Option("--scheduler-timeout", help="Seconds to wait for the scheduler [s]."),
     ] = 10.0,
     batch: Annotated[
         int, typer.Option("--batch", help="Points per task, write and resume unit.")
@@ -484,7 +484,7 @@ def plot_cmd(
     y: Annotated[str | None, typer.Option("--y", help="Dimension along the map's y.")] = None,
     at: Annotated[
         str | None,
-        typer.Option("--at", help=r"Other dimensions' values NAME=V,... (m, deg as --grid)."),
+        typer.Option("--at", help="Other dimensions' values NAME=V,... (m, deg as --grid)."),
     ] = None,
     json_out: JsonOption = False,
 ) -> None:

@@ -163,7 +163,7 @@ class ControllabilitySweep:
             "output_controllability_index": self.output_index.tolist(),
             "state_controllability_index_all": self.state_index_all.tolist(),
             "output_controllability_index_all": self.output_index_all.tolist(),
-            "omega_rad_s": self.omega.tolist(),
+            "natural_freq_hz": (self.omega / (2 * np.pi)).tolist(),
             "horizon_s": self.horizon,
             "position_m": self.position,
         }
@@ -305,9 +305,9 @@ class SmartLinkStudy:
                 "tip_mass_scale": float(s),
                 "pairs": list(self.pairs),
                 "uniform": self.uniform,
-                "omega_rad_s": self.omega[k].tolist(),
-                "freq_hz": (self.omega[k] / (2 * np.pi)).tolist(),
-                "residues": self.residues[k].tolist(),
+                "natural_freq_hz": (self.omega[k] / (2 * np.pi)).tolist(),
+                # F_r of G(s) = sum F_r / (s^2 + w_r^2), G in V/V: [rad^2/s^2]
+                "residues_rad2_per_s2": self.residues[k].tolist(),
                 "state_controllability_index": self.state_index[k].tolist(),
                 "output_controllability_index": self.output_index[k].tolist(),
             }

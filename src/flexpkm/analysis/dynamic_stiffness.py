@@ -145,7 +145,7 @@ class FRFResult:
     def to_dict(self) -> dict[str, Any]:
         """JSON layout of ``flexpkm frf --json`` (``docs/schemas/frf.json``).
 
-        Translational quantities carry their unit in the key (``receptance_m_per_n`` holds
+        Translational quantities carry their unit in the key (``receptance_m_per_N`` holds
         ``H_ab`` as ``{"re": [...], "im": [...]}`` for ``a, b`` in x, y, z); a 6x6 result
         adds a ``rotational`` block: the rotation-rotation receptance [rad/(N m)], the
         translation-rotation one [m/(N m) = rad/N by reciprocity] and the rotational
@@ -175,22 +175,22 @@ class FRFResult:
             "point": self.point,
             "residual_compliance": self.residual,
             "freq_hz": self.freq_hz.tolist(),
-            "receptance_m_per_n": block(trans, trans, ""),
+            "receptance_m_per_N": block(trans, trans, ""),
             "natural_freq_hz": self.modes_hz.tolist(),
-            "min_dynamic_stiffness_n_per_m": {self.labels[i]: kmin[self.labels[i]] for i in trans},
+            "min_dynamic_stiffness_N_per_m": {self.labels[i]: kmin[self.labels[i]] for i in trans},
             "compliance_peaks": {
-                self.labels[i]: peak_list(self.labels[i], "m_per_n") for i in trans
+                self.labels[i]: peak_list(self.labels[i], "m_per_N") for i in trans
             },
         }
         if rot:
             out["rotational"] = {
-                "receptance_rad_per_n_m": block(rot, rot, ","),
-                "receptance_m_per_n_m": block(trans, rot, ","),
-                "min_dynamic_stiffness_n_m_per_rad": {
+                "receptance_rad_per_N_m": block(rot, rot, ","),
+                "receptance_m_per_N_m": block(trans, rot, ","),
+                "min_dynamic_stiffness_N_m_per_rad": {
                     self.labels[i]: kmin[self.labels[i]] for i in rot
                 },
                 "compliance_peaks": {
-                    self.labels[i]: peak_list(self.labels[i], "rad_per_n_m") for i in rot
+                    self.labels[i]: peak_list(self.labels[i], "rad_per_N_m") for i in rot
                 },
             }
         return out

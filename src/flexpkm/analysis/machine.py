@@ -94,8 +94,8 @@ class ConfigurationFRFs:
         return {
             "model": self.model,
             "configurations": list(self.configurations),
-            "first_mode_hz": self.first_mode_hz.tolist(),
-            "dominant_hz": self.dominant_hz.tolist(),
+            "first_mode_freq_hz": self.first_mode_hz.tolist(),
+            "dominant_freq_hz": self.dominant_hz.tolist(),
             "dominant_direction": list(self.dominant_direction),
             "peak_amplitude_m_per_N": self.peak_amplitude.tolist(),
         }

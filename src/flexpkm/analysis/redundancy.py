@@ -47,6 +47,7 @@ from flexpkm.kinematics import (
     feasible_roll_intervals,
     inverse_kinematics,
     machine_from_model,
+    pose_to_dict,
     resolve_configuration,
     with_branch,
 )
@@ -127,15 +128,17 @@ class PoseStiffness:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (roll in degrees where named ``_deg``)."""
         return {
-            "pose": self.pose.tolist(),
+            "pose": pose_to_dict(self.pose),
             "roll_deg": math.degrees(float(self.pose[5])),
             "branch": list(self.branch),
-            "actuated": self.actuated.tolist(),
+            # actuated joints (theta_i [rad], q_i [m]) in the units of their keys
+            "theta_deg": np.rad2deg(self.actuated[0::2]).tolist(),
+            "slide_m": self.actuated[1::2].tolist(),
             "min_dynamic_stiffness_N_per_m": dict(zip(_DIRS, self.k_min.tolist(), strict=True)),
             "peak_freq_hz": dict(zip(_DIRS, self.peak_hz.tolist(), strict=True)),
-            "modes_hz": self.modes_hz.tolist(),
+            "natural_freq_hz": self.modes_hz.tolist(),
             "objective_N_per_m": self.objective,
-            "dominant_hz": self.dominant_hz,
+            "dominant_freq_hz": self.dominant_hz,
         }
 
 
@@ -310,7 +313,7 @@ class RollStudy:
             return list(np.where(np.isfinite(a), a, np.nan).tolist())
 
         return {
-            "pose": self.pose.tolist(),
+            "pose": pose_to_dict(self.pose),
             "rolls_deg": np.rad2deg(self.rolls).tolist(),
             "directions": list(self.directions),
             "branches": [
@@ -324,7 +327,7 @@ class RollStudy:
                         d: clean(self.k_min[k, i]) for i, d in enumerate(_DIRS)
                     },
                     "objective_N_per_m": clean(self.objective[k]),
-                    "modes_hz": clean(self.modes_hz[k]),
+                    "natural_freq_hz": clean(self.modes_hz[k]),
                     "variation": self.variation(k),
                 }
                 for k, b in enumerate(self.branches)

@@ -769,8 +769,7 @@ class ModalTable:
         for r in range(self.n_modes):
             entry: dict[str, Any] = {
                 "mode": r + 1,
-                "freq_hz": float(self.freq_hz[r]),
-                "omega_rad_s": float(self.omega[r]),
+                "natural_freq_hz": float(self.freq_hz[r]),
                 "zeta": float(self.zeta[r]),
                 "quality": None if self.quality is None else float(self.quality[r]),
             }
@@ -819,12 +818,14 @@ class ModalTable:
             if not isinstance(m, dict):
                 raise InputError(f"{label} must be a table of values")
             try:
-                omega.append(2 * math.pi * float(m["freq_hz"]))
+                # "freq_hz": the name in tables written before flexpkm's JSON conventions
+                f_hz = m["natural_freq_hz"] if "natural_freq_hz" in m else m["freq_hz"]
+                omega.append(2 * math.pi * float(f_hz))
                 zeta.append(float(m["zeta"]))
                 sh = np.asarray(m["shape"], dtype=float)
             except (KeyError, TypeError, ValueError) as exc:
                 raise InputError(
-                    f"{label}: needs numbers freq_hz, zeta and shape ({exc})"
+                    f"{label}: needs numbers natural_freq_hz, zeta and shape ({exc})"
                 ) from None
             if sh.shape != (len(dofs), 2):
                 raise InputError(

@@ -392,7 +392,7 @@ class VirtualTest:
             "channels": [c.to_dict() for c in first.channels],
             "nodes": {str(k + 1): p for k, p in enumerate(self.truth.points)},
             "truth": {
-                "freq_hz": self.truth.modes.freq_hz.tolist(),
+                "natural_freq_hz": self.truth.modes.freq_hz.tolist(),
                 "zeta": self.truth.modes.zeta.tolist(),
             },
         }

@@ -20,7 +20,7 @@ from flexpkm.kinematics.forward import forward_kinematics
 from flexpkm.kinematics.inverse import inverse_kinematics
 from flexpkm.kinematics.jacobian import Jacobians, jacobians
 from flexpkm.kinematics.machine import JointState, ParallelMachine
-from flexpkm.kinematics.pose import POSE_NAMES, as_pose, pose_from_degrees, rotation
+from flexpkm.kinematics.pose import POSE_NAMES, as_pose, pose_from_degrees, pose_to_dict, rotation
 from flexpkm.kinematics.pprs import (
     ResolvedConfiguration,
     configuration_or_first,
@@ -58,6 +58,7 @@ __all__ = [
     "joints_vector",
     "machine_from_model",
     "pose_from_degrees",
+    "pose_to_dict",
     "register_closed_form",
     "resolve_configuration",
     "rot_axis",

@@ -23,7 +23,7 @@ from flexpkm._validation import readonly
 from flexpkm.errors import InputError
 from flexpkm.kinematics.chain import Chain
 from flexpkm.kinematics.closed_form import ClosedFormIK, closed_form_for
-from flexpkm.kinematics.pose import POSE_NAMES, as_pose, float_array, rotation
+from flexpkm.kinematics.pose import POSE_NAMES, as_pose, float_array, pose_to_dict, rotation
 
 Array = NDArray[np.float64]
 
@@ -208,7 +208,7 @@ class JointState:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (SI: m, rad)."""
         return {
-            "pose": dict(zip(POSE_NAMES, self.pose.tolist(), strict=True)),
+            "pose": pose_to_dict(self.pose),
             "actuated": self.actuated.tolist(),
             "passive": self.passive.tolist(),
             "joints": [j.tolist() for j in self.joints],

@@ -175,6 +175,18 @@ def pose_from_degrees(pose_deg: ArrayLike) -> Array:
     return v
 
 
+def pose_to_dict(pose: ArrayLike) -> dict[str, float]:
+    """A pose ``(x, y, z [m], a, b, c [rad])`` as JSON data with the unit in every key:
+    ``{"x_m", "y_m", "z_m", "a_deg", "b_deg", "c_deg"}`` (3 values: the position only).
+
+    The one JSON form of a pose (``--json`` of every command, issue 15 item 7).
+    """
+    v = np.asarray(pose, dtype=float).ravel()
+    out = {f"{k}_m": float(x) for k, x in zip(POSE_NAMES[:3], v[:3], strict=False)}
+    out.update({f"{k}_deg": float(np.rad2deg(x)) for k, x in zip("abc", v[3:6], strict=False)})
+    return out
+
+
 __all__ = [
     "MAX_POSE_COORDINATE",
     "POSE_NAMES",
@@ -182,6 +194,7 @@ __all__ = [
     "float_array",
     "point_jacobian",
     "pose_from_degrees",
+    "pose_to_dict",
     "rotation",
     "rotation_axes",
     "wrap_angle",

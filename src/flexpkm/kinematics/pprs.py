@@ -38,7 +38,12 @@ from flexpkm.kinematics.closed_form import ClosedFormIK, register_closed_form
 from flexpkm.kinematics.forward import forward_kinematics
 from flexpkm.kinematics.inverse import inverse_kinematics
 from flexpkm.kinematics.machine import JointState, ParallelMachine
-from flexpkm.kinematics.pose import POSE_NAMES, float_array, pose_from_degrees, wrap_angle
+from flexpkm.kinematics.pose import (
+    float_array,
+    pose_from_degrees,
+    pose_to_dict,
+    wrap_angle,
+)
 from flexpkm.models.pkm import Kinematics, PKMModel
 
 Array = NDArray[np.float64]
@@ -377,10 +382,7 @@ class ResolvedConfiguration:
             "name": self.name,
             "theta_deg": self.theta_deg.tolist(),
             "slide_m": self.slide.tolist(),
-            "pose": {
-                **{f"{k}_m": float(v) for k, v in zip(POSE_NAMES[:3], pose[:3], strict=True)},
-                **{f"{k}_deg": float(np.rad2deg(v)) for k, v in zip("abc", pose[3:], strict=True)},
-            },
+            "pose": pose_to_dict(pose),
             "link_elevation_deg": np.rad2deg(self.state.passive).tolist(),
             "revolute_radii_m": self.revolute_radii.tolist(),
         }

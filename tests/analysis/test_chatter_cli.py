@@ -138,7 +138,7 @@ def test_machine_json_is_the_per_configuration_analysis() -> None:
     )
     np.testing.assert_allclose(doc["critical_depth_m"], lib.lobes.critical_depth, rtol=1e-12)
     assert doc["min_critical_depth_m"] == pytest.approx(lib.min_critical_depth, rel=1e-12)
-    np.testing.assert_allclose(doc["tool_tip"]["modes_hz"], lib.modes_hz, rtol=1e-12)
+    np.testing.assert_allclose(doc["tool_tip"]["natural_freq_hz"], lib.modes_hz, rtol=1e-12)
 
 
 def test_machine_sdm_routes_overrides_and_says_the_file_modes_are_unused() -> None:
@@ -160,8 +160,8 @@ def test_machine_sdm_routes_overrides_and_says_the_file_modes_are_unused() -> No
         "lobes", "--config", "Home", "--modes", "6", "--method", "zoa", "--rpm", "3000:6000:2",
         "--json",
     )  # fmt: skip
-    f_stiff = json.loads(stiff.stdout)["tool_tip"]["modes_hz"]
-    f_base = json.loads(base.stdout)["tool_tip"]["modes_hz"]
+    f_stiff = json.loads(stiff.stdout)["tool_tip"]["natural_freq_hz"]
+    f_base = json.loads(base.stdout)["tool_tip"]["natural_freq_hz"]
     # the support modes (~576 Hz) stiffen with the rails: the override reached the machine
     assert f_stiff[4] > 1.2 * f_base[4]
 
@@ -187,7 +187,7 @@ def test_measured_frf_both_methods_and_the_fit_quality(tmp_path: Path) -> None:
     assert sdm.exit_code == 0, sdm.stderr
     fit = json.loads(sdm.stdout)
     assert fit["fit"]["receptance_fit_error"] < 1e-6
-    assert [m["freq_hz"] for m in fit["fit"]["modes"]] == pytest.approx([600.0, 700.0], rel=1e-6)
+    assert [m["natural_freq_hz"] for m in fit["fit"]["modes"]] == pytest.approx([600.0, 700.0], rel=1e-6)
     assert fit["fit"]["fit_band_hz"] == [100.0, 1500.0]
     assert "reproduces the measured" in sdm.stderr
     assert fit["milling"] == "milling_pkm" and fit["process"]["radial_immersion"] == 0.5

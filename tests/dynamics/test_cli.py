@@ -30,7 +30,9 @@ def test_pkm_json_keys_and_plot(tmp_path: Path) -> None:
     )
     assert res.exit_code == 0, res.stderr
     data = json.loads(res.stdout)
-    assert set(data) == {"t_s", "tcp_elastic_displacement_m", "linear_freq_hz", "energy_drift_rel"}
+    assert set(data) == {
+        "schema_version", "t_s", "tcp_elastic_displacement_m", "linear_freq_hz", "energy_drift_rel"
+    }  # fmt: skip
     assert len(data["t_s"]) == 41
     assert len(data["tcp_elastic_displacement_m"]) == 3
     assert len(data["tcp_elastic_displacement_m"][0]) == 41
@@ -56,7 +58,7 @@ def test_link_json_keys() -> None:
     res = run_cli("simulate", "--link", "spinup", "--t-end", "2", "--dt", "0.5", "--json")
     assert res.exit_code == 0, res.stderr
     data = json.loads(res.stdout)
-    assert set(data) == {"t_s", "tip_deflection_m"}
+    assert set(data) == {"schema_version", "t_s", "tip_deflection_m"}
     assert data["t_s"] == [0.0, 0.5, 1.0, 1.5, 2.0]
 
 

@@ -42,7 +42,7 @@ def test_run_show_plot(tmp_path: Path) -> None:
     )
     assert res.exit_code == 0, res.stderr
     summary = json.loads(res.stdout)
-    assert set(summary) == {"points", "done", "infeasible", "seconds", "out"}
+    assert set(summary) == {"schema_version", "points", "done", "infeasible", "elapsed_s", "out"}
     assert summary["points"] == summary["done"] == 12
     ds = open_sweep(out)
     assert ds["status"].dims == ("x", "y", "z", "c")

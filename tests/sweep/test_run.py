@@ -50,7 +50,7 @@ def test_dataset_layout_units_and_provenance(tmp_path: Path) -> None:
         "points": 6,
         "done": 6,
         "infeasible": 2,
-        "seconds": summary.seconds,
+        "elapsed_s": summary.seconds,
         "out": str(out),
     }
     assert summary.reasons["joint_limits"] == 2

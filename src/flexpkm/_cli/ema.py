@@ -171,7 +171,7 @@ def _setup_and_model(
             raise InputError("--smartlink takes no --config, --joints or --pose")
         link = load_model(smartlink, overrides, kind="smartlink")
         return link, SmartLinkSetup(tip_mass_scale, 6 if modes is None else modes)
-    mdl = load_model(machine.model, overrides, kind="pkm")
+    mdl = load_model(machine.model_name, overrides, kind="pkm")
     joints = pose = None
     if machine.joints is not None:
         joints = tuple(joints_to_si(parse_float_list("--joints", machine.joints)))

@@ -92,7 +92,7 @@ def _pose_of(head: dict[str, Any]) -> list[float] | None:
     if not cfg:
         return None
     p = cfg["pose"]
-    return [p["x"], p["y"], p["z"], *(math.radians(p[f"{k}_deg"]) for k in "abc")]
+    return [p["x_m"], p["y_m"], p["z_m"], *(math.radians(p[f"{k}_deg"]) for k in "abc")]
 
 
 def _modal_summary(system: ModalSystem) -> dict[str, Any]:
@@ -100,7 +100,7 @@ def _modal_summary(system: ModalSystem) -> dict[str, Any]:
 
     return {
         "n_modes": system.n_modes,
-        "modes_hz": (system.omega / (2 * math.pi)).tolist(),
+        "natural_freq_hz": (system.omega / (2 * math.pi)).tolist(),
         "zeta": system.zeta.tolist(),
         "residual_compliance": bool(system.D.any()),
         "residual_share": residual_share(system),

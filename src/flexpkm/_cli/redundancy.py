@@ -332,7 +332,7 @@ def surrogate_command(
     d = em.to_dict()
     err = d["held_out_error"]
     typer.echo(
-        f"{em.name}: {d['n_train']} training points, {d['fe_seconds_per_point']:.3f} s per FE point"
+        f"{em.name}: {d['n_train']} training points, {d['fe_time_per_point_s']:.3f} s per FE point"
     )
     if err is not None:
         o = err["objective_rel_error"]

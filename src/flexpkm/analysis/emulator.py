@@ -453,7 +453,7 @@ class StiffnessEmulator:
             "model": self.data.model,
             "n_train": int(self.train_index.size),
             "n_data": self.data.n,
-            "fe_seconds_per_point": self.data.seconds / max(self.data.n, 1),
+            "fe_time_per_point_s": self.data.seconds / max(self.data.n, 1),
             "directions": list(self.directions),
             "kernel_k": self.gp_k.kernel,
             "kernel_modes": self.gp_m.kernel,

@@ -64,12 +64,12 @@ class SweepSummary:
     engine: str
 
     def to_dict(self) -> dict[str, Any]:
-        """``flexpkm sweep run --json``: points, done, infeasible, seconds, out."""
+        """``flexpkm sweep run --json``: points, done, infeasible, elapsed_s, out."""
         return {
             "points": self.points,
             "done": self.done,
             "infeasible": self.infeasible,
-            "seconds": self.seconds,
+            "elapsed_s": self.seconds,
             "out": self.out,
         }
 

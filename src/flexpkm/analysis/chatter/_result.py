@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 
 from flexpkm._validation import readonly
 from flexpkm.analysis.chatter._process import MillingProcess
+from flexpkm.kinematics import pose_to_dict
 
 if TYPE_CHECKING:
     from flexpkm.kinematics import ResolvedConfiguration
@@ -103,7 +104,7 @@ class StabilityLobes:
             "rpm": self.rpm.tolist(),
             "critical_depth_m": [_finite_or_none(v) for v in self.critical_depth],
             "min_critical_depth_m": _finite_or_none(self.min_critical_depth),
-            "rpm_of_min": self.rpm_of_min if self.critical_depth.size else None,
+            "min_depth_at_rpm": self.rpm_of_min if self.critical_depth.size else None,
             "kind": list(self.kind),
             "chatter_frequency_hz": [
                 _finite_or_none(v) for v in self.chatter_frequency / (2 * math.pi)
@@ -281,10 +282,10 @@ class ConfigurationStability:
             "configuration": self.configuration.to_dict(),
             "method": self.method,
             "min_critical_depth_m": _finite_or_none(self.min_critical_depth),
-            "rpm_of_min": self.rpm_of_min,
+            "min_depth_at_rpm": self.rpm_of_min,
             "kind_of_min": self.kind_of_min,
             "zoa_absolute_limit_m": _finite_or_none(self.zoa_absolute_limit),
-            "modes_hz": self.modes_hz.tolist(),
+            "natural_freq_hz": self.modes_hz.tolist(),
             "residual_compliance": self.residual,
             "feed_angle_deg": math.degrees(self.feed_angle),
         }
@@ -357,7 +358,7 @@ class StabilityMap:
             "min_critical_depth_m": [
                 [_finite_or_none(v) for v in row] for row in self.min_critical_depth
             ],
-            "rpm_of_min": [[_finite_or_none(v) for v in row] for row in self.rpm_of_min],
+            "min_depth_at_rpm": [[_finite_or_none(v) for v in row] for row in self.rpm_of_min],
             "kind": [list(row) for row in self.kind],
             "reason": [list(row) for row in self.reason],
             "process": self.process.to_dict(),
@@ -424,10 +425,10 @@ class StabilityRollStudy:
         """JSON-ready data (rolls in degrees, NaN and inf as null)."""
         return {
             "method": self.method,
-            "pose": self.pose.tolist(),
+            "pose": pose_to_dict(self.pose),
             "rolls_deg": _deg(self.rolls),
             "min_critical_depth_m": [_finite_or_none(v) for v in self.min_critical_depth],
-            "rpm_of_min": [_finite_or_none(v) for v in self.rpm_of_min],
+            "min_depth_at_rpm": [_finite_or_none(v) for v in self.rpm_of_min],
             "kind": list(self.kind),
             "feasible_intervals_deg": [
                 [math.degrees(lo), math.degrees(hi)] for lo, hi in self.intervals

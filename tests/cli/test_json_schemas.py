@@ -5,6 +5,8 @@ first, no infinity and no NaN; every command has a schema; ``--json`` errors are
 from __future__ import annotations
 
 import json
+from pathlib import Path
+from typing import Any
 
 import jsonschema
 import pytest
@@ -16,8 +18,23 @@ from tests.reference import json_schemas as js
 CASES = [(cmd, args) for cmd, samples in js.SAMPLES.items() for args in samples]
 
 
+@pytest.fixture(scope="module")
+def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The files the samples read (a virtual hammer test, its fit, a sweep store, ...)."""
+    return js.setup(tmp_path_factory.mktemp("json_samples"))
+
+
+def _strings(doc: Any) -> list[str]:
+    if isinstance(doc, dict):
+        return [s for v in doc.values() for s in _strings(v)]
+    if isinstance(doc, list):
+        return [s for v in doc for s in _strings(v)]
+    return [doc] if isinstance(doc, str) else []
+
+
 @pytest.mark.parametrize(("command", "args"), CASES, ids=[" ".join(a) for _, a in CASES])
-def test_output_validates_against_its_schema(command: str, args: list[str]) -> None:
+def test_output_validates_against_its_schema(command: str, args: list[str], files: Path) -> None:
+    args = [a.replace("{tmp}", str(files)) for a in args]
     res = run_cli(*args, "--json")
     assert res.exit_code == 0, res.stderr
     assert "Infinity" not in res.stdout and "NaN" not in res.stdout
@@ -25,6 +42,11 @@ def test_output_validates_against_its_schema(command: str, args: list[str]) -> N
     assert isinstance(data, dict) and next(iter(data)) == "schema_version"
     schema = json.loads(js.path_of(command).read_text(encoding="utf-8"))
     jsonschema.validate(data, schema)
+    # null, never a string, for a value JSON cannot hold
+    assert not {"inf", "-inf", "nan", "Infinity"} & {s.strip().lower() for s in _strings(data)}
+    if command not in js.MIRRORS:
+        missing = js.keys_without_unit(data)
+        assert not missing, f"numbers without a unit in their key: {sorted(missing)}"
 
 
 def test_every_command_has_a_schema_and_samples() -> None:
@@ -56,3 +78,9 @@ def test_errors_are_json_with_json() -> None:
 def test_unit_suffixes() -> None:
     assert js.unit_of("freq_hz") == "Hz" and js.unit_of("min_dynamic_stiffness_N_per_m") == "N/m"
     assert js.unit_of("receptance_abs_m_per_N") == "m/N" and js.unit_of("zeta") is None
+    assert js.unit_of("min_depth_at_rpm") == "rev/min" and js.is_dimensionless("n_modes")
+
+
+def test_a_number_without_a_unit_is_found() -> None:
+    doc = {"schema_version": 1, "a": {"freq_hz": [1.0]}, "b": [{"stiffness": 2.0}]}
+    assert js.keys_without_unit(doc) == {"b.stiffness"}

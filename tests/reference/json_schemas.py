@@ -25,7 +25,32 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 OUT = Path(__file__).parents[2] / "docs" / "schemas"
 
-#: command path -> sample argument lists (each run with --json).
+#: Files the samples read, made once in a temporary directory ``{tmp}`` before them, in
+#: order: ``(args, None)`` runs ``flexpkm ARGS``; ``(args, name)`` also keeps its ``--json``
+#: stdout in ``{tmp}/name``; ``(None, (name, text))`` writes a file.
+SETUP: list[tuple[list[str] | None, Any]] = [
+    (None, ("path.csv", "x,y,z,a_deg,b_deg\n0.002,0,0.302,2,0\n0,0.002,0.302,0,2\n")),
+    (
+        [
+            "ema", "simulate-test", "--model", "prototype3", "--config", "Home",
+            "--set", "structure.servo_stiffness=2e7", "--points", "tcp,C", "--hit", "tcp:x",
+            "--hit", "tcp:z", "--hits", "2", "--duration", "1", "--seed", "7",
+            "--out", "{tmp}/hammer.uff", "--binary",
+        ],
+        None,
+    ),
+    (["ema", "fit", "{tmp}/hammer.uff", "--band", "20:800", "--json"], "fit.json"),
+    (
+        [
+            "sweep", "run", "--grid", "x=-0.02:0.02:2,y=-0.02:0.02:2,z=0.3",
+            "--out", "{tmp}/s.zarr", "--serial", "--modes", "6", "--n-freq", "50", "--quiet",
+        ],
+        None,
+    ),
+    (["redundancy", "surrogate", "--n", "8", "--modes", "6", "--out", "{tmp}/em.npz"], None),
+]  # fmt: skip
+
+#: command path -> sample argument lists (each run with --json, after :data:`SETUP`).
 SAMPLES: dict[str, list[list[str]]] = {
     "shapes": [
         ["shapes", "--shape", "fixed-mass", "--mass-ratio", "1", "--modes", "2"],
@@ -41,7 +66,65 @@ SAMPLES: dict[str, list[list[str]]] = {
     ],
     "model list": [["model", "list"]],
     "model show": [["model", "show", "mmt"], ["model", "show", "smartlink"]],
-}
+    "smartlink": [
+        ["smartlink", "--tip-mass-scale", "1,4", "--pair", "1"],
+        ["smartlink", "--tip-mass-scale", "0,1", "--sweep", "beam.thickness=0.0018,0.002"],
+    ],
+    "report": [["report", "--quick", "--only", "s01_shapes", "--out", "{tmp}/report"]],
+    "simulate": [
+        [
+            "simulate", "--model", "mmt", "--out-of-plane", "fixed-mass:1",
+            "--in-plane", "pinned-pinned:1", "--impulse", "1e-3,0,0", "--t-end", "0.002",
+            "--dt", "1e-4", "--no-gravity",
+        ],
+        ["simulate", "--link", "spinup", "--t-end", "2", "--dt", "0.5"],
+    ],
+    "redundancy roll": [
+        ["redundancy", "roll", "--roll", "-5:5:3", "--modes", "6", "--branches", "model"]
+    ],
+    "redundancy path": [
+        ["redundancy", "path", "--path", "{tmp}/path.csv", "--roll", "-10:10:3", "--modes", "6"],
+        [
+            "redundancy", "path", "--path", "{tmp}/path.csv", "--roll", "-10:10:3",
+            "--modes", "6", "--surrogate", "{tmp}/em.npz",
+        ],
+    ],
+    "redundancy surrogate": [
+        ["redundancy", "surrogate", "--n", "8", "--modes", "6", "--out", "{tmp}/em2.npz"]
+    ],
+    "redundancy architectures": [
+        ["redundancy", "architectures", "--models", "arch_3pprs,arch_eclipse", "--modes", "6"]
+    ],
+    "redundancy fidelity": [["redundancy", "fidelity", "--modes", "6"]],
+    "lobes": [
+        ["lobes", "--milling", "milling_1dof", "--rpm", "8000:20000:7", "--method", "zoa"],
+        ["lobes", "--model", "prototype3", "--config", "Home", "--rpm", "5000:6000:3",
+         "--modes", "6", "--method", "zoa"],
+    ],
+    "ema frf": [["ema", "frf", "{tmp}/hammer.uff", "--out", "{tmp}/frf.uff"]],
+    "ema fit": [["ema", "fit", "{tmp}/hammer.uff", "--band", "20:800"]],
+    "ema simulate-test": [
+        [
+            "ema", "simulate-test", "--smartlink", "smartlink", "--pzt", "2", "--hits", "1",
+            "--duration", "1", "--out", "{tmp}/chirp.uff",
+        ]
+    ],
+    "ema update": [
+        [
+            "ema", "update", "{tmp}/fit.json", "--model", "prototype3", "--config", "Home",
+            "--points", "tcp,C", "--identify", "structure.servo_stiffness=1e7",
+            "--out", "{tmp}/updated.toml",
+        ]
+    ],
+    "sweep run": [
+        [
+            "sweep", "run", "--grid", "x=-0.02:0.02:2,z=0.3", "--out", "{tmp}/s2.zarr",
+            "--serial", "--modes", "6", "--n-freq", "50", "--quiet",
+        ]
+    ],
+    "sweep show": [["sweep", "show", "{tmp}/s.zarr"]],
+    "sweep plot": [["sweep", "plot", "{tmp}/s.zarr", "--out", "{tmp}/map.png"]],
+}  # fmt: skip
 
 UNITS = {
     "_hz": "Hz",
@@ -60,6 +143,7 @@ UNITS = {
     "_m_per_N_m": "m/(N m)",
     "_N_m2": "N m^2",
     "_rad2_per_s2": "rad^2/s^2",
+    "_N_per_m2": "N/m^2",
     "_db": "dB",
     "_v": "V",
     "_us": "us",
@@ -67,8 +151,67 @@ UNITS = {
 }
 
 
+#: Keys whose value is a count, a label code or a ratio (no unit by nature), exactly or by
+#: suffix/prefix; ``docs/json.md`` lists them.  Every other number needs a unit suffix on
+#: its key or on a key above it (``"min_dynamic_stiffness_N_per_m": {"x": ...}``).
+DIMENSIONLESS_KEYS = frozenset(
+    {
+        "schema_version", "zeta", "rigid_modes", "mode", "node", "direction", "orders",
+        "pairs", "branch", "teeth", "rank", "size", "points", "done", "infeasible",
+        "beta_L", "quality", "complexity", "stability", "reconstruction_error",
+        "mac_neighbour", "mac", "mac_matrix", "mac_min", "calibration", "cutting_axes",
+        "jacobian_condition", "spearman", "cost_ratio", "radial_immersion", "shape",
+        "variation", "correlation", "singular_values", "residual_rms", "test_mode",
+        "model_mode", "updated_modes", "repeated_with", "test_zeta", "model_zeta",
+        "claims", "softest_direction_agreement", "freq_error", "std_rel", "coherence_mean",
+    }
+)  # fmt: skip
+DIMENSIONLESS_SUFFIXES = ("_ratio", "_fraction", "_share", "_index", "_index_all", "_scale",
+                          "_rel", "_count", "_rel_error", "_rel_error_median")  # fmt: skip
+DIMENSIONLESS_PREFIXES = ("n_",)
+
+#: Values of a model-file parameter named beside them (``"parameter"``/``"key"``, e.g.
+#: ``--sweep beam.thickness=...``, ``ema update --identify structure.servo_stiffness``):
+#: in that model-file entry's SI unit, which the model-file format documents.
+MODEL_PARAMETER_KEYS = frozenset(
+    {"values", "value", "start", "std", "identifiable_std", "directions", "ln_coefficients",
+     "damping"}
+)  # fmt: skip
+
+#: Documents that mirror a file rather than a computation: ``model show`` prints the model
+#: file (its keys and SI units are the model-file format's), ``sweep show/plot`` the Zarr
+#: store's variables and coordinates, each stated with its ``units`` attribute.
+MIRRORS = frozenset({"model show", "sweep show", "sweep plot"})
+
+
+def is_dimensionless(key: str) -> bool:
+    """Whether ``key`` names a count, a label code or a ratio."""
+    return (
+        key in DIMENSIONLESS_KEYS
+        or key.endswith(DIMENSIONLESS_SUFFIXES)
+        or key.startswith(DIMENSIONLESS_PREFIXES)
+    )
+
+
+def keys_without_unit(doc: Any, path: tuple[str, ...] = ()) -> set[str]:
+    """Dotted paths of the numbers in ``doc`` that no key on their path gives a unit."""
+    out: set[str] = set()
+    if isinstance(doc, dict):
+        for k, v in doc.items():
+            out |= keys_without_unit(v, (*path, str(k)))
+    elif isinstance(doc, list):
+        for v in doc:
+            out |= keys_without_unit(v, path)
+    elif isinstance(doc, (int, float)) and not isinstance(doc, bool):
+        if not any(unit_of(k) or is_dimensionless(k) or k in MODEL_PARAMETER_KEYS for k in path):
+            out.add(".".join(path))
+    return out
+
+
 def unit_of(key: str) -> str | None:
     """The unit a key's suffix names (longest match), or None."""
+    if key == "rpm" or key.endswith("_rpm"):
+        return "rev/min"
     best = None
     for suffix, unit in UNITS.items():
         if key.endswith(suffix) and (best is None or len(suffix) > len(best[0])):
@@ -133,11 +276,12 @@ def schema_for(command: str, outputs: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
-def run(args: list[str]) -> dict[str, Any]:
-    """``flexpkm ARGS --json`` in-process."""
+def run(args: list[str], tmp: Path | None = None) -> dict[str, Any]:
+    """``flexpkm ARGS --json`` in-process (``{tmp}`` in an argument: the setup directory)."""
     from tests.cli_helpers import run_cli
 
-    res = run_cli(*args, "--json")
+    args = [a.replace("{tmp}", str(tmp)) for a in args]
+    res = run_cli(*args, *([] if "--json" in args else ["--json"]))
     if res.exit_code != 0:
         raise RuntimeError(f"flexpkm {' '.join(args)}: exit {res.exit_code}: {res.stderr}")
     data = json.loads(res.stdout)
@@ -146,20 +290,41 @@ def run(args: list[str]) -> dict[str, Any]:
     return data
 
 
+def setup(tmp: Path) -> Path:
+    """Make the files of :data:`SETUP` in ``tmp``; return ``tmp``."""
+    from tests.cli_helpers import run_cli
+
+    for args, what in SETUP:
+        if args is None:
+            name, text = what
+            (tmp / name).write_text(text, encoding="utf-8")
+            continue
+        res = run_cli(*(a.replace("{tmp}", str(tmp)) for a in args))
+        if res.exit_code != 0:
+            raise RuntimeError(f"setup flexpkm {' '.join(args)}: {res.stderr}")
+        if what is not None:
+            (tmp / what).write_text(res.stdout, encoding="utf-8")
+    return tmp
+
+
 def path_of(command: str) -> Path:
     """The schema file of a command path (``"model show"`` -> ``model_show.json``)."""
     return OUT / f"{command.replace(' ', '_')}.json"
 
 
 def main() -> int:
+    import tempfile
+
     only = set(sys.argv[1:])
     OUT.mkdir(parents=True, exist_ok=True)
-    for command, samples in SAMPLES.items():
-        if only and command not in only:
-            continue
-        schema = schema_for(command, [run(a) for a in samples])
-        path_of(command).write_text(json.dumps(schema, indent=1) + "\n", encoding="utf-8")
-        print(command, file=sys.stderr)
+    with tempfile.TemporaryDirectory() as name:
+        tmp = setup(Path(name))
+        for command, samples in SAMPLES.items():
+            if only and command not in only:
+                continue
+            schema = schema_for(command, [run(a, tmp) for a in samples])
+            path_of(command).write_text(json.dumps(schema, indent=1) + "\n", encoding="utf-8")
+            print(command, file=sys.stderr)
     return 0
 
 

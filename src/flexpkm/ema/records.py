@@ -508,7 +508,7 @@ class FRFData:
             "n_out": self.n_out,
             "n_in": self.n_in,
             "n_freq": self.n_freq,
-            "freq_hz_range": [float(self.freq_hz[0]), float(self.freq_hz[-1])],
+            "freq_range_hz": [float(self.freq_hz[0]), float(self.freq_hz[-1])],
             "form": self.form,
             "n_averages": self.n_averages,
             "window_decay_1_s": self.window_decay,

@@ -150,8 +150,8 @@ class MillingProcess:
         """JSON-ready data (angles in radians, as everywhere in the library)."""
         return {
             "teeth": self.teeth,
-            "tangential_coefficient": self.tangential_coefficient,
-            "normal_coefficient": self.normal_coefficient,
+            "tangential_coefficient_N_per_m2": self.tangential_coefficient,
+            "normal_coefficient_N_per_m2": self.normal_coefficient,
             "radial_immersion": self.radial_immersion,
             "direction": self.direction,
             "helix_angle_rad": self.helix_angle,

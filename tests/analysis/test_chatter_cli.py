@@ -218,3 +218,23 @@ def test_bad_structure_sources_are_one_line_and_exit_2(args: list[str], message:
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), res.stderr
     assert message in lines[0]
+
+
+@pytest.mark.parametrize(("method", "n"), [("zoa", 450), ("sdm", 25)])
+def test_speeds_in_chunks_join_exactly(method: str, n: int) -> None:
+    """The CLI solves the speeds in chunks (memory, progress): the same numbers as one
+    library call over all of them (each speed's depth is found on its own)."""
+    from flexpkm._cli.lobes import SPEED_CHUNK
+
+    assert n > SPEED_CHUNK[method]
+    res = run_cli(
+        "lobes", "--milling", "milling_1dof", "--rpm", f"8000:20000:{n}", "--method", method,
+        "--json",
+    )  # fmt: skip
+    assert res.exit_code == 0, res.stderr
+    doc = json.loads(res.stdout)
+    process, system = milling_from_model(load_model("milling_1dof"))
+    lib = stability_lobes(system, process, np.linspace(8000, 20000, n), method=method)
+    np.testing.assert_array_equal(doc["critical_depth_m"], lib.critical_depth)
+    assert doc["kind"] == list(lib.kind)
+    assert doc["min_critical_depth_m"] == lib.min_critical_depth

@@ -72,10 +72,13 @@ def test_link_json_keys() -> None:
         (["--pose", "0.5,0,0.1"], "unreachable"),
         (["--impulse", "1,2"], "--impulse needs 3 values"),
         (["--frame", "portal_frame"], "--frame"),
+        (["--t-end", "1e6", "--dt", "1e-9"], "--t-end/--dt: 1e+06 s at a 1e-09 s step"),
+        (["--dt", "0.01", "--t-end", "0.001"], "--dt must be <= --t-end"),
+        (["--dt", "0", "--t-end", "0.001"], "--dt must be a finite step > 0"),
     ],
 )
 def test_bad_input_is_one_line_exit_2(args: list[str], needle: str) -> None:
-    res = run_cli("simulate", "--model", "mmt", *args, "--t-end", "0.001", "--dt", "1e-4")
+    res = run_cli("simulate", "--model", "mmt", "--t-end", "0.001", "--dt", "1e-4", *args)
     assert res.exit_code == 2
     assert res.stderr.startswith("error:")
     assert needle in res.stderr

@@ -144,17 +144,29 @@ def _stderr() -> Console:
     return Console(stderr=True)
 
 
+def progress_interval_s() -> float:
+    """Seconds between two progress lines off a terminal: 3, or ``FLEXPKM_PROGRESS_INTERVAL_S``
+    (a log that wants more or fewer lines; the tests use 1)."""
+    import os
+
+    try:
+        value = float(os.environ.get("FLEXPKM_PROGRESS_INTERVAL_S", "3"))
+    except ValueError:
+        return 3.0
+    return value if math.isfinite(value) and value > 0 else 3.0
+
+
 class Progress:
     """Progress of ``total`` steps on stderr (a bar on a terminal, periodic lines elsewhere).
 
     Use as a context manager and call :meth:`advance` after each step.
     """
 
-    def __init__(self, description: str, total: int, *, interval_s: float = 3.0) -> None:
+    def __init__(self, description: str, total: int, *, interval_s: float | None = None) -> None:
         self.description = description
         self.total = max(int(total), 0)
         self.done = 0
-        self.interval_s = float(interval_s)
+        self.interval_s = progress_interval_s() if interval_s is None else float(interval_s)
         self._console = _stderr()
         self._t0 = 0.0
         self._last = 0.0
@@ -226,7 +238,7 @@ class Progress:
 
 
 @contextmanager
-def busy(description: str, *, interval_s: float = 3.0) -> Iterator[None]:
+def busy(description: str, *, interval_s: float | None = None) -> Iterator[None]:
     """A step of unknown length: a spinner on a terminal; elsewhere a line every
     ``interval_s`` seconds while it runs (and how long it took), nothing if it is quick."""
     console = _stderr()
@@ -234,6 +246,7 @@ def busy(description: str, *, interval_s: float = 3.0) -> Iterator[None]:
         with console.status(description):
             yield
         return
+    interval_s = progress_interval_s() if interval_s is None else interval_s
     stop = threading.Event()
     t0 = time.perf_counter()
 

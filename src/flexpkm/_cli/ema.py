@@ -494,7 +494,8 @@ def register(app: typer.Typer) -> None:
         )
         typer.echo("nodes: " + ", ".join(f"{k} = {v}" for k, v in data["nodes"].items()))
         typer.echo(
-            "model modes [Hz]: " + ", ".join(f"{f:.2f}" for f in data["truth"]["natural_freq_hz"][:12])
+            "model modes [Hz]: "
+            + ", ".join(f"{f:.2f}" for f in data["truth"]["natural_freq_hz"][:12])
         )
         if out is not None:
             typer.echo(f"wrote {out}")

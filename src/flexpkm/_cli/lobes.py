@@ -26,6 +26,8 @@ from flexpkm._cli._common import (
     JsonOption,
     MachineArgs,
     PlotOption,
+    Progress,
+    busy,
     handle_errors,
     machine_fe,
     machine_options,
@@ -84,6 +86,115 @@ def _given(ctx: typer.Context, name: str) -> bool:
     """Whether the option ``name`` was typed (or set in the environment), not defaulted."""
     source = ctx.get_parameter_source(name)
     return source is not None and source.name != "DEFAULT"
+
+
+#: Largest estimated time of an SDM run [s] and memory of one speed's matrices [bytes]
+#: accepted by ``flexpkm lobes`` (see :func:`sdm_cost`).
+MAX_SDM_TIME_S = 1800.0
+MAX_SDM_POINT_BYTES = 1 << 30
+
+
+def sdm_cost(n_state: int, steps: Any) -> tuple[float, float]:
+    """Rough time [s] of an SDM lobe diagram and the memory [bytes] of its largest speed.
+
+    ``n_state`` = 2 x modes of the tool tip, ``steps`` the discretisation number of each
+    speed.  Memory: the step exponentials and the monodromy matrix of one speed,
+    ``8 (3 m s^2 + 4 d^2)`` with ``s = n + 4`` and ``d = n + 2 (m + 1)`` (as batched in
+    :mod:`flexpkm.analysis.chatter.sdm`).  Time: ``2e-6 d^2 n / 2`` s per speed, measured
+    on one core for the 1-DOF benchmark (0.013 s at m = 40, 1.3 s at m = 400).
+    """
+    import numpy as np
+
+    m = np.asarray(steps, dtype=float)
+    d = n_state + 2.0 * (m + 1.0)
+    side = n_state + 4.0
+    mem = float(np.max(8.0 * (3.0 * m * side**2 + 4.0 * d**2)))
+    return float(np.sum(2e-6 * d**2 * max(1.0, n_state / 2.0))), mem
+
+
+def check_sdm_budget(dynamics: Any, process: Any, speeds: list[float], steps: int | None) -> None:
+    """Refuse up front an SDM run above :data:`MAX_SDM_TIME_S` or
+    :data:`MAX_SDM_POINT_BYTES`, naming the options and the estimate."""
+    import numpy as np
+
+    from flexpkm.analysis.chatter import discretisation_steps
+    from flexpkm.errors import InputError
+
+    if steps is None:
+        m = discretisation_steps(dynamics, process, np.asarray(speeds))
+    else:
+        m = np.full(len(speeds), steps)
+    n_state = 2 * int(dynamics.n_modes)
+    t, mem = sdm_cost(n_state, m)
+    what = f"{len(speeds)} speeds (--rpm), {n_state // 2} modes, up to {int(np.max(m))} steps"
+    if mem > MAX_SDM_POINT_BYTES:
+        raise InputError(
+            f"--steps/--modes: SDM with {what} needs about {mem / 2**30:.1f} GiB per speed "
+            f"(limit {MAX_SDM_POINT_BYTES / 2**30:.0f} GiB); use fewer --steps or --modes"
+        )
+    if t > MAX_SDM_TIME_S:
+        raise InputError(
+            f"--rpm/--steps: SDM with {what} would take roughly {t / 60:.0f} min (limit "
+            f"{MAX_SDM_TIME_S / 60:.0f} min); use fewer speeds or steps, or --method zoa"
+        )
+
+
+#: Spindle speeds per call of the library (and per progress step): bounds the memory of
+#: the vectorised ZOA (speeds x chatter frequencies) and of the SDM batches.
+SPEED_CHUNK = {"zoa": 200, "sdm": 10}
+
+
+def _lobes_in_chunks(
+    dynamics: Any,
+    process: Any,
+    speeds: list[float],
+    *,
+    method: str,
+    steps: int | None,
+    depth_max: float | None,
+) -> StabilityLobes:
+    """:func:`stability_lobes` over ``speeds`` in chunks, with progress on stderr.
+
+    Each speed's critical depth is found on its own, so the chunks join exactly.
+    """
+    import dataclasses
+
+    import numpy as np
+
+    from flexpkm._validation import readonly
+    from flexpkm.analysis.chatter import stability_lobes
+
+    size = SPEED_CHUNK[method]
+    parts = []
+    with Progress(f"stability lobes ({method}, spindle speeds)", len(speeds)) as bar:
+        for i in range(0, len(speeds), size):
+            chunk = speeds[i : i + size]
+            parts.append(
+                stability_lobes(
+                    dynamics,
+                    process,
+                    chunk,
+                    method=method,
+                    steps=steps,
+                    depth_max=None if depth_max is None else depth_max * 1e-3,
+                )
+            )
+            bar.advance(len(chunk))
+    if len(parts) == 1:
+        return parts[0]
+
+    def cat(name: str) -> Any:
+        return readonly(np.concatenate([getattr(p, name) for p in parts]))
+
+    return dataclasses.replace(
+        parts[0],
+        rpm=cat("rpm"),
+        critical_depth=cat("critical_depth"),
+        kind=tuple(k for p in parts for k in p.kind),
+        chatter_frequency=cat("chatter_frequency"),
+        multiplier=cat("multiplier"),
+        steps=None if parts[0].steps is None else cat("steps"),
+    )
 
 
 def _pose_of(head: dict[str, Any]) -> list[float] | None:
@@ -306,14 +417,11 @@ def register(app: typer.Typer) -> None:
         (--frf, UFF 58).  --set cutting.*/mode* keys go to the milling file, others to the
         machine.
         """
-        from rich.console import Console
-
         from flexpkm._validation import check_choice, check_int, check_positive, check_real
         from flexpkm.analysis.chatter import (
             METHODS,
             milling_from_model,
             process_from_model,
-            stability_lobes,
         )
         from flexpkm.errors import InputError
         from flexpkm.models import load_model
@@ -353,8 +461,7 @@ def register(app: typer.Typer) -> None:
             milling = DEFAULT_CUT
         model = load_model(milling, to_milling, kind="milling")
         notes: list[str] = []
-        console = Console(stderr=True)
-        with console.status(f"stability lobes ({method}, {len(speeds)} speeds)"):
+        with busy("tool-tip dynamics"):
             dynamics: Any
             info: dict[str, Any] = {}
             if on_machine:
@@ -384,14 +491,9 @@ def register(app: typer.Typer) -> None:
                     f"the {len(model.mode)} [[mode]] table(s) of {model.name} are unused: the "
                     f"tool-tip dynamics come from the {source}"
                 )
-            lobes = stability_lobes(
-                dynamics,
-                process,
-                speeds,
-                method=method,
-                steps=m,
-                depth_max=None if top is None else top * 1e-3,
-            )
+            if method == "sdm":
+                check_sdm_budget(dynamics, process, speeds, m)
+        lobes = _lobes_in_chunks(dynamics, process, speeds, method=method, steps=m, depth_max=top)
         title = _title(source, info, model.name, process)
         if plot:
             from flexpkm.plotting import new_figure, save_figure

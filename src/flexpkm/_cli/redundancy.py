@@ -49,6 +49,27 @@ DirectionsOption = Annotated[
 ]
 
 
+#: Rough time of one FE evaluation of a configuration (assembly, modes, exact minimum
+#: dynamic stiffness) [s]: measured 0.07-0.1 s for prototype III on one core.
+FE_EVALUATION_S = 0.1
+#: Longest estimated run accepted up front [s], and the most training points of the
+#: Gaussian-process emulator (its kernel matrices take ~3 n^2 doubles: ~0.9 GB at 6000).
+MAX_RUN_S = 1800.0
+MAX_GP_TRAIN = 6000
+
+
+def check_run_time(option: str, n_evaluations: int, what: str) -> None:
+    """Refuse up front a run whose estimate (``n_evaluations`` x :data:`FE_EVALUATION_S`)
+    exceeds :data:`MAX_RUN_S`, naming ``option`` and the estimate."""
+    est = n_evaluations * FE_EVALUATION_S
+    if est > MAX_RUN_S:
+        raise InputError(
+            f"{option}: {what} = {n_evaluations} FE evaluations would take roughly "
+            f"{est / 60:.0f} min (~{FE_EVALUATION_S:g} s each; limit {MAX_RUN_S / 60:.0f} min, "
+            f"at most {int(MAX_RUN_S / FE_EVALUATION_S)} evaluations)"
+        )
+
+
 def _model(name: str, overrides: list[str] | None) -> Any:
     from flexpkm.models import load_model
 
@@ -177,6 +198,13 @@ def roll_command(
     check_choice("--branches", branches, ("all", "model"))
     nm = check_int("--modes", modes, lo=1, hi=500)
     n = check_int("--n-rolls", n_rolls, lo=2, hi=10_000)
+    n_roll = n if roll is None else len(_roll_grid(roll))
+    n_branch = 1 if branches == "model" else 2**mdl.n_chains
+    check_run_time(
+        "--n-rolls" if roll is None else "--roll",
+        n_roll * n_branch,
+        f"{n_roll} rolls x up to {n_branch} branches",
+    )
     with busy("sweeping the roll"):
         rs = roll_study(
             mdl,
@@ -258,11 +286,15 @@ def path_command(
             raise InputError(
                 f"--surrogate was trained on model {em.data.model!r}, not {mdl.name!r}"
             )
+    grid = _roll_grid(roll)
+    if em is None:  # the FE at every pose and roll (the surrogate takes microseconds)
+        n_poses = len(poses)
+        check_run_time("--roll", n_poses * len(grid), f"{n_poses} poses x {len(grid)} rolls")
     with busy("optimising the roll along the path"):
         res = roll_path(
             mdl,
             poses,
-            roll_grid=_roll_grid(roll),
+            roll_grid=grid,
             max_roll_step=step,
             surrogate=em,
             band=_band(fmax_hz),
@@ -321,6 +353,17 @@ def surrogate_command(
     count = check_int("--n", n, lo=4, hi=100_000)
     nm = check_int("--modes", modes, lo=1, hi=500)
     dirs = _directions(directions)
+    from flexpkm._validation import check_real
+
+    frac = check_real("--test-fraction", test_fraction, lo=0.0, hi=1.0, hi_open=True)
+    n_train = count - round(count * frac)
+    if n_train > MAX_GP_TRAIN:
+        raise InputError(
+            f"--n: {count} points leave {n_train} for training; the Gaussian process holds "
+            f"~3 n^2 doubles ({3 * 8 * n_train**2 / 2**30:.1f} GiB), at most {MAX_GP_TRAIN} "
+            "training points"
+        )
+    check_run_time("--n", count, f"{count} poses")
     with busy(f"{count} FE evaluations and the fit"):
         data = sample_training_set(mdl, count, seed=seed, band=_band(fmax_hz), n_modes=nm)
         em = train_emulator(data, test_fraction=test_fraction, seed=seed, directions=dirs)

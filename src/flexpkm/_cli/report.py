@@ -7,7 +7,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from flexpkm._cli._common import JsonOption, handle_errors, print_json
+from flexpkm._cli._common import JsonOption, busy, handle_errors, print_json
 
 
 def register(app: typer.Typer) -> None:
@@ -49,10 +49,21 @@ def register(app: typer.Typer) -> None:
                 f"known: {', '.join(known)}"
             )
         console = Console(stderr=True)
-        with console.status("building report") as status:
-            path = build_report(
-                out, quick=quick, only=only, progress=lambda t: status.update(f"building: {t}")
-            )
+        if console.is_terminal:
+            with console.status("building report") as status:
+                path = build_report(
+                    out, quick=quick, only=only, progress=lambda t: status.update(f"building: {t}")
+                )
+        else:  # a log or a pipe: one line per section, and a line every few seconds
+            with busy("building report"):
+                path = build_report(
+                    out,
+                    quick=quick,
+                    only=only,
+                    progress=lambda t: console.print(
+                        f"building: {t}", highlight=False, markup=False
+                    ),
+                )
         data = json.loads((path.parent / "claims.json").read_text(encoding="utf-8"))
         found = [c["status"] for sec in data["sections"] for c in sec["claims"]]
         if json_out:

@@ -138,9 +138,13 @@ def register(app: typer.Typer) -> None:
                 "for an own target to DIR.",
             ),
         ] = None,
-        k: Annotated[float | None, typer.Option("--k", help="IRC gain k [rad/s] (skips tuning).")] = None,
+        k: Annotated[
+            float | None, typer.Option("--k", help="IRC gain k [rad/s] (skips tuning).")
+        ] = None,
         p: Annotated[float | None, typer.Option("--p", help="IRC pole p [rad/s].")] = None,
-        delta: Annotated[float | None, typer.Option("--delta", help="IRC feed-through delta [V/V].")] = None,
+        delta: Annotated[
+            float | None, typer.Option("--delta", help="IRC feed-through delta [V/V].")
+        ] = None,
         shift_gain: Annotated[
             float | None, typer.Option("--shift-gain", help="Fixed K of the shifted schemes [-].")
         ] = None,

@@ -51,6 +51,28 @@ def _named(option: str, func: Any, *args: Any, **kwargs: Any) -> Any:
         raise type(exc)(f"{option}: {exc}") from None
 
 
+def _check_time_grid(t_end: float, dt: float) -> tuple[float, float]:
+    """``--t-end`` and ``--dt`` checked by their option names (the output grid's size
+    bounded by :data:`flexpkm.dynamics.response.MAX_SAMPLES`)."""
+    import math
+
+    from flexpkm.dynamics.response import MAX_SAMPLES
+
+    if not (math.isfinite(t_end) and t_end > 0):
+        raise InputError(f"--t-end must be a finite time > 0 [s], got {t_end!r}")
+    if not (math.isfinite(dt) and dt > 0):
+        raise InputError(f"--dt must be a finite step > 0 [s], got {dt!r}")
+    if dt > t_end:
+        raise InputError(f"--dt must be <= --t-end ({t_end:g} s), got {dt:g} s")
+    n = math.floor(t_end / dt * (1.0 + 1e-9)) + 1
+    if n > MAX_SAMPLES:
+        raise InputError(
+            f"--t-end/--dt: {t_end:g} s at a {dt:g} s step is {n} output samples, at most "
+            f"{MAX_SAMPLES} (raise --dt or shorten --t-end)"
+        )
+    return t_end, dt
+
+
 def register(app: typer.Typer) -> None:
     """Add the ``simulate`` command to ``app``."""
 
@@ -113,13 +135,16 @@ def register(app: typer.Typer) -> None:
         if link is not None:
             from flexpkm.dynamics.spinup import SpinupBeam, simulate_spinup
 
+            te, step = _check_time_grid(
+                20.0 if t_end is None else t_end, 0.01 if dt is None else dt
+            )
             lm = load_model(link, machine.set_ or (), kind="link")
             beam = SpinupBeam.from_model(lm)
             with busy("integrating the spin-up"):
                 spin = simulate_spinup(
                     beam,
-                    t_end=_named("--t-end", float, 20.0 if t_end is None else t_end),
-                    dt=0.01 if dt is None else dt,
+                    t_end=te,
+                    dt=step,
                 )
             if plot:
                 from flexpkm.plotting import save_figure
@@ -144,6 +169,7 @@ def register(app: typer.Typer) -> None:
 
         if machine.frame is not None:
             raise InputError("--frame: simulate takes a PKM model (--model) or --link")
+        te, step = _check_time_grid(0.1 if t_end is None else t_end, 1e-4 if dt is None else dt)
         mdl = load_model(machine.model_name, machine.set_ or (), kind="pkm")
         joints = pose = None
         if machine.joints is not None:
@@ -180,8 +206,8 @@ def register(app: typer.Typer) -> None:
         with busy("integrating"):
             res = simulate(
                 dyn,
-                t_end=_named("--t-end", lambda v: v, 0.1 if t_end is None else t_end),
-                dt=1e-4 if dt is None else dt,
+                t_end=te,
+                dt=step,
                 impulse=imp,
                 trajectory=traj,
             )

@@ -34,7 +34,9 @@ def solve_cost_s(n_points: int, n_modes: int) -> float:
     return n_points * (0.010 + 0.0015 * n_modes)
 
 
-def check_solve_budget(option: str, n_points: int, n_modes: int, *, per: str = "tip masses") -> None:
+def check_solve_budget(
+    option: str, n_points: int, n_modes: int, *, per: str = "tip masses"
+) -> None:
     """Refuse up front a run above :data:`MAX_SOLVE_COST_S`, naming ``option`` and the
     estimate."""
     from flexpkm.errors import InputError
@@ -69,9 +71,7 @@ def _study(
     with Progress("solving the smart link (tip masses)", len(scales)) as bar:
         for i in range(0, len(scales), CHUNK):
             chunk = scales[i : i + CHUNK]
-            parts.append(
-                smartlink_study(mdl, chunk, pairs=pairs, n_modes=n_modes, uniform=uniform)
-            )
+            parts.append(smartlink_study(mdl, chunk, pairs=pairs, n_modes=n_modes, uniform=uniform))
             bar.advance(len(chunk))
     if len(parts) == 1:
         return parts[0]

@@ -143,7 +143,7 @@ def test_sweep_map_matches_library() -> None:
     ("spec", "fragment"),
     [
         ("nokey", "KEY=VALUES"),
-        ("beam.nope=1,2", "--sweep: model file 'smartlink': unknown override key 'beam.nope'"),
+        ("beam.nope=1,2", "--sweep: model 'smartlink': unknown override key 'beam.nope'"),
         ("beam.thickness=", "KEY"),
     ],
 )

@@ -187,7 +187,9 @@ def test_measured_frf_both_methods_and_the_fit_quality(tmp_path: Path) -> None:
     assert sdm.exit_code == 0, sdm.stderr
     fit = json.loads(sdm.stdout)
     assert fit["fit"]["receptance_fit_error"] < 1e-6
-    assert [m["natural_freq_hz"] for m in fit["fit"]["modes"]] == pytest.approx([600.0, 700.0], rel=1e-6)
+    assert [m["natural_freq_hz"] for m in fit["fit"]["modes"]] == pytest.approx(
+        [600.0, 700.0], rel=1e-6
+    )
     assert fit["fit"]["fit_band_hz"] == [100.0, 1500.0]
     assert "reproduces the measured" in sdm.stderr
     assert fit["milling"] == "milling_pkm" and fit["process"]["radial_immersion"] == 0.5

@@ -334,3 +334,28 @@ def test_machine_sparse_shift_invert_equals_dense(config: str) -> None:
     np.testing.assert_allclose(
         Pd @ sparse.shapes, sparse.shapes, atol=1e-6 * np.abs(sparse.shapes).max()
     )
+
+
+def test_a_torsion_mode_is_a_rotation_not_an_axis() -> None:
+    """A straight cantilever's torsion mode moves no mass along x, y or z (its section's
+    centroid stays on the axis): its translational kinetic-energy share is ~0 and it is
+    labelled "rotation", while its bending modes are (almost) purely translational along
+    their own axis (issue 15 item 8)."""
+    from flexpkm.analysis.modal import ROTATION_SHARE
+
+    frame = Frame(
+        np.array([[0.0, 0.3], [0.0, 0.0], [0.0, 0.0]]),
+        elements=(Element(("root", "tip"), rectangle(0.02, 0.01), STEEL, n_sub=12),),
+        supports=(Support(0),),
+        node_names=("root", "tip"),
+    )
+    res = modal_analysis(assemble(frame), 8)
+    share = res.translational_share
+    assert share is not None
+    torsion = [k for k in range(res.n_modes) if share[k] < 1e-6]
+    assert torsion, share  # the first torsion mode is among the 8 lowest
+    assert all(res.dominant_direction[k] == "rotation" for k in torsion)
+    bending = [k for k in range(res.n_modes) if share[k] > ROTATION_SHARE]
+    assert bending and all(res.dominant_direction[k] in ("y", "z") for k in bending)
+    assert all(share[k] > 0.9 for k in bending)
+    assert res.to_dict()["translational_energy_fraction"] == share.tolist()

@@ -49,7 +49,9 @@ def test_fit_json_is_the_library_result(test_file: Path, tmp_path: Path) -> None
         estimate_frf(read_uff(test_file).time, exp_window_end=0.05),
         (2 * np.pi * 10, 2 * np.pi * 400),
     ).modes
-    assert [m["natural_freq_hz"] for m in data["modes"]] == pytest.approx(list(lib.freq_hz), rel=1e-12)
+    assert [m["natural_freq_hz"] for m in data["modes"]] == pytest.approx(
+        list(lib.freq_hz), rel=1e-12
+    )
     assert [m["zeta"] for m in data["modes"]] == pytest.approx(list(lib.zeta), rel=1e-12)
     assert {"natural_freq_hz", "zeta", "quality"} <= set(data["modes"][0])
     np.testing.assert_allclose([m["natural_freq_hz"] for m in data["modes"]], FIVE_F, rtol=1e-3)
@@ -172,7 +174,9 @@ def test_simulate_test_json_is_the_library_result(
         duration=2.0,
         seed=7,
     )
-    assert data["truth"]["natural_freq_hz"] == pytest.approx(list(lib.truth.modes.freq_hz), rel=1e-12)
+    assert data["truth"]["natural_freq_hz"] == pytest.approx(
+        list(lib.truth.modes.freq_hz), rel=1e-12
+    )
     assert data["nodes"] == {"1": "tcp", "2": "C"} and data["n_records"] == 9
     assert data["out"] == str(out)
     back = read_time_records(out)

@@ -53,7 +53,9 @@ def test_five_modes_two_percent_noise_five_averages(seed: int, exp_end: float | 
     assert np.all((m.quality >= 0) & (m.quality <= 1))
     d = fit.to_dict()
     assert d["n_averages"] == 5
-    assert [e["natural_freq_hz"] for e in d["modes"]] == sorted(e["natural_freq_hz"] for e in d["modes"])
+    assert [e["natural_freq_hz"] for e in d["modes"]] == sorted(
+        e["natural_freq_hz"] for e in d["modes"]
+    )
     assert {"natural_freq_hz", "zeta", "quality"} <= set(d["modes"][0])
 
 

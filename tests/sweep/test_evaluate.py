@@ -42,7 +42,10 @@ def _compare_with_cli(values: dict[str, np.ndarray], cli: dict) -> None:  # type
     np.testing.assert_array_equal(values["natural_frequency"], cli["natural_freq_hz"][:8])
     f = np.asarray(cli["freq_hz"])
     for j, d in enumerate("xyz"):
-        h = np.abs(np.asarray(cli["receptance_m_per_N"][d + d]["re"]) + 1j * np.asarray(cli["H"][d + d]["im"]))
+        h = np.abs(
+            np.asarray(cli["receptance_m_per_N"][d + d]["re"])
+            + 1j * np.asarray(cli["H"][d + d]["im"])
+        )
         k = int(np.argmax(h))
         assert values["dominant_frequency"][j] == f[k]
         assert values["peak_compliance"][j] == h[k]

@@ -114,8 +114,9 @@ def fail(message: str, *, json_out: bool = False) -> NoReturn:
 MAX_LIST_LENGTH = 100_000
 
 
-def parse_float_list(name: str, text: str) -> list[float]:
-    """Parse ``"1,4"`` or ``"0.5"`` into floats; ``logspace:a:b:n`` and ``linspace:a:b:n``.
+def parse_float_list(name: str, text: str, *, ranges: bool = True) -> list[float]:
+    """Parse ``"1,4"`` or ``"0.5"`` into floats; ``logspace:a:b:n`` and ``linspace:a:b:n``
+    too unless ``ranges`` is False (a pose, joint values: a comma list only).
 
     Empty items (``"1,,2"``) are rejected; a range has 1 … :data:`MAX_LIST_LENGTH` points.
     """
@@ -123,7 +124,7 @@ def parse_float_list(name: str, text: str) -> list[float]:
 
     text = text.strip()
     try:
-        if text.startswith(("logspace:", "linspace:")):
+        if ranges and text.startswith(("logspace:", "linspace:")):
             kind, a, b, n = text.split(":")
             lo, hi, count = float(a), float(b), int(n)
             if count < 1:
@@ -144,6 +145,8 @@ def parse_float_list(name: str, text: str) -> list[float]:
     except InputError:
         raise
     except ValueError:
+        if not ranges:
+            raise InputError(f"{name} expects comma-separated numbers, got {text!r}") from None
         raise InputError(
             f"{name} expects a number, a comma list or logspace:a:b:n / linspace:a:b:n, "
             f"got {text!r}"
@@ -237,6 +240,40 @@ def machine_options(command: F) -> F:
     return machine_options_for("prototype3")(command)
 
 
+def machine_pose(mdl: Any, text: str) -> list[float]:
+    """``--pose`` of model ``mdl`` in SI: 3 values ``x,y,z [m]`` for a 3-axis machine (or
+    6), else 6 ``x,y,z [m],a,b,c [deg]``; a wrong count names what the model takes."""
+    from flexpkm.kinematics import machine_from_model
+
+    values = parse_float_list("--pose", text, ranges=False)
+    three_axis = tuple(machine_from_model(mdl).independent) == ("x", "y", "z")
+    if three_axis and len(values) not in (3, 6):
+        raise InputError(
+            f"--pose: model {mdl.name!r} (3-axis) takes 3 values x,y,z [m] (or 6 with "
+            f"a,b,c [deg]), got {len(values)}"
+        )
+    if not three_axis and len(values) != 6:
+        raise InputError(
+            f"--pose: model {mdl.name!r} takes 6 values x,y,z [m],a,b,c [deg], got {len(values)}"
+        )
+    return pose_to_si(values)
+
+
+def machine_joints(mdl: Any, text: str) -> list[float]:
+    """``--joints`` of model ``mdl`` in SI (``theta_i [deg], q_i [m]`` pairs); a wrong
+    count names what the model takes."""
+    from flexpkm.kinematics import machine_from_model
+
+    values = parse_float_list("--joints", text, ranges=False)
+    names = machine_from_model(mdl).actuated_names
+    if len(values) != len(names):
+        raise InputError(
+            f"--joints: model {mdl.name!r} takes {len(names)} values "
+            f"{','.join(names)} (theta [deg], q [m]), got {len(values)}"
+        )
+    return joints_to_si(values)
+
+
 def joints_to_si(values: list[float]) -> list[float]:
     """``--joints`` values ``theta1 [deg], q1 [m], theta2, q2, ...`` → ``[rad, m, ...]``."""
     import numpy as np
@@ -302,9 +339,9 @@ def machine_fe(machine: MachineArgs) -> tuple[FEModel, dict[str, Any]]:
     mdl = load_model(machine.model_name, overrides, kind="pkm")
     joints = pose = None
     if machine.joints is not None:
-        joints = joints_to_si(parse_float_list("--joints", machine.joints))
+        joints = machine_joints(mdl, machine.joints)
     if machine.pose is not None:
-        pose = pose_to_si(parse_float_list("--pose", machine.pose))
+        pose = machine_pose(mdl, machine.pose)
     mf = machine_frame(mdl, machine.config, joints=joints, pose=pose)
     cfg = mf.configuration
     cond = jacobians(
@@ -342,8 +379,10 @@ __all__ = [
     "handle_errors",
     "joints_to_si",
     "machine_fe",
+    "machine_joints",
     "machine_options",
     "machine_options_for",
+    "machine_pose",
     "parse_float_list",
     "pose_to_si",
     "print_json",

@@ -19,11 +19,11 @@ from flexpkm._cli._common import (
     JsonOption,
     MachineArgs,
     PlotOption,
+    busy,
     handle_errors,
-    joints_to_si,
+    machine_joints,
     machine_options,
-    parse_float_list,
-    pose_to_si,
+    machine_pose,
     print_json,
 )
 
@@ -110,14 +110,16 @@ def _frf_of(
         if len(files) > 1:
             raise InputError("give one UFF file of FRFs, or time-record files only")
         return uff_frfs[0]
-    return estimate_frf(
-        _read_hits(files),
-        estimator=estimator,
-        force_window_on=not no_force_window,
-        exp_window_end=exp_window,
-        reject_double_hits=not (keep_bad_hits or no_force_window),
-        reject_overloads=not keep_bad_hits,
-    )
+    with busy("estimating the FRFs"):
+        hits = _read_hits(files)
+        return estimate_frf(
+            hits,
+            estimator=estimator,
+            force_window_on=not no_force_window,
+            exp_window_end=exp_window,
+            reject_double_hits=not (keep_bad_hits or no_force_window),
+            reject_overloads=not keep_bad_hits,
+        )
 
 
 def _check_plot(plot: str | None) -> None:
@@ -174,9 +176,9 @@ def _setup_and_model(
     mdl = load_model(machine.model_name, overrides, kind="pkm")
     joints = pose = None
     if machine.joints is not None:
-        joints = tuple(joints_to_si(parse_float_list("--joints", machine.joints)))
+        joints = tuple(machine_joints(mdl, machine.joints))
     if machine.pose is not None:
-        pose = tuple(pose_to_si(parse_float_list("--pose", machine.pose)))
+        pose = tuple(machine_pose(mdl, machine.pose))
     pts = tuple(p.strip() for p in points.split(","))
     if any(not p for p in pts):
         raise InputError(f"--points expects a comma list of point names, got {points!r}")
@@ -238,6 +240,33 @@ def _comparison_table(title: str, cmp: Any) -> Any:
             f"{100 * e['test_zeta']:.3f} %",
         )
     return table
+
+
+#: Largest virtual test held in memory [bytes] (every record of every channel, float64).
+MAX_TEST_BYTES = 1 << 30
+
+
+def _check_record_size(hits: int, duration: float, fs_hz: float, n_channels: int) -> None:
+    """``--hits`` x ``--duration`` x ``--fs-hz`` checked by their names, before any work."""
+    from flexpkm.errors import InputError
+
+    if not (math.isfinite(fs_hz) and fs_hz > 0):
+        raise InputError(f"--fs-hz must be > 0 [Hz], got {fs_hz!r}")
+    if not (math.isfinite(duration) and duration > 0):
+        raise InputError(f"--duration must be > 0 [s], got {duration!r}")
+    n_t = round(duration * fs_hz)
+    if not 16 <= n_t <= 50_000_000:
+        raise InputError(
+            f"--duration x --fs-hz must give 16 .. 5e7 samples per record, got {n_t} "
+            f"({duration:g} s at {fs_hz:g} Hz)"
+        )
+    size = max(int(hits), 1) * n_t * n_channels * 8
+    if size > MAX_TEST_BYTES:
+        raise InputError(
+            f"--hits/--duration/--fs-hz: {hits} records of {n_t} samples x {n_channels} "
+            f"channels hold about {size / 2**30:.1f} GiB (limit {MAX_TEST_BYTES / 2**30:.0f} GiB); "
+            "use fewer --hits or a shorter --duration"
+        )
 
 
 def register(app: typer.Typer) -> None:
@@ -355,7 +384,9 @@ def register(app: typer.Typer) -> None:
                 raise InputError(f"--max-order must be in 3..400, got {max_order}")
             step = 2 if frf.n_in == 1 else 1
             kw["orders"] = list(range(2, max_order + 1, step))
-        result = identify_modes(frf, w_band, **kw)
+        orders = kw.get("orders")
+        with busy(f"identifying modes (model orders up to {orders[-1] if orders else 'default'})"):
+            result = identify_modes(frf, w_band, **kw)
         if shapes_out is not None:
             write_uff_modes(shapes_out, result.modes)
         if plot is not None:
@@ -446,37 +477,43 @@ def register(app: typer.Typer) -> None:
         if out is not None and out.suffix.lower() not in (".uff", ".unv"):
             raise InputError(f"--out must end in .uff or .unv, got {str(out)!r}")
         mdl, setup = _setup_and_model(machine, smartlink, points, modes, tip_mass_scale)
+        n_channels = 4 if smartlink is not None else 3 * len(points.split(",")) + 3
+        # records: --hits per hammer position (one position by default), one chirp each
+        n_refs = 1 if smartlink is not None or not hit else len(hit)
+        _check_record_size(hits * n_refs, duration, fs_hz, n_channels)
         if smartlink is not None:
             if hit or double_hit:
                 raise InputError("--hit and --double-hit are for a hammer test, not --smartlink")
             if not (math.isfinite(fmax_hz) and fmax_hz > 0):
                 raise InputError(f"--fmax-hz must be > 0, got {fmax_hz!r}")
-            test = simulate_smartlink_test(
-                mdl,  # type: ignore[arg-type]
-                setup,  # type: ignore[arg-type]
-                actuator=pzt,
-                n_averages=hits,
-                fs=fs_hz,
-                duration=duration,
-                band=(0.0, 2 * math.pi * fmax_hz),
-                noise=noise,
-                noise_floor=noise_floor,
-                seed=seed,
-            )
+            with busy(f"simulating {hits} chirp record(s)"):
+                test = simulate_smartlink_test(
+                    mdl,  # type: ignore[arg-type]
+                    setup,  # type: ignore[arg-type]
+                    actuator=pzt,
+                    n_averages=hits,
+                    fs=fs_hz,
+                    duration=duration,
+                    band=(0.0, 2 * math.pi * fmax_hz),
+                    noise=noise,
+                    noise_floor=noise_floor,
+                    seed=seed,
+                )
         else:
-            test = simulate_machine_test(
-                mdl,  # type: ignore[arg-type]
-                setup,  # type: ignore[arg-type]
-                hits=None if not hit else [_parse_hit(h) for h in hit],
-                quantity=quantity,
-                n_hits=hits,
-                fs=fs_hz,
-                duration=duration,
-                noise=noise,
-                noise_floor=noise_floor,
-                double_hits=[k - 1 for k in (double_hit or [])],
-                seed=seed,
-            )
+            with busy(f"simulating {hits} hit(s) per reference"):
+                test = simulate_machine_test(
+                    mdl,  # type: ignore[arg-type]
+                    setup,  # type: ignore[arg-type]
+                    hits=None if not hit else [_parse_hit(h) for h in hit],
+                    quantity=quantity,
+                    n_hits=hits,
+                    fs=fs_hz,
+                    duration=duration,
+                    noise=noise,
+                    noise_floor=noise_floor,
+                    double_hits=[k - 1 for k in (double_hit or [])],
+                    seed=seed,
+                )
         if out is not None:
             write_uff_time(out, test.records, binary=binary)
         if plot is not None:

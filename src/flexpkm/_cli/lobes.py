@@ -88,7 +88,7 @@ def _given(ctx: typer.Context, name: str) -> bool:
     return source is not None and source.name != "DEFAULT"
 
 
-#: Largest estimated time of an SDM run [s] and memory of one speed's matrices [bytes]
+#: Largest estimated time of a lobe diagram [s] and memory of one speed's matrices [bytes]
 #: accepted by ``flexpkm lobes`` (see :func:`sdm_cost`).
 MAX_SDM_TIME_S = 1800.0
 MAX_SDM_POINT_BYTES = 1 << 30
@@ -110,6 +110,20 @@ def sdm_cost(n_state: int, steps: Any) -> tuple[float, float]:
     side = n_state + 4.0
     mem = float(np.max(8.0 * (3.0 * m * side**2 + 4.0 * d**2)))
     return float(np.sum(2e-6 * d**2 * max(1.0, n_state / 2.0))), mem
+
+
+def check_zoa_budget(n_modes: int, n_speeds: int) -> None:
+    """Refuse up front a ZOA run estimated above :data:`MAX_SDM_TIME_S`: roughly 5 ms per
+    speed and mode (measured on one core: ~1 s per speed for prototype III's 198 modes at
+    low speeds, where the lobes cross most often)."""
+    from flexpkm.errors import InputError
+
+    est = 5e-3 * n_speeds * max(n_modes, 1)
+    if est > MAX_SDM_TIME_S:
+        raise InputError(
+            f"--rpm/--modes: ZOA over {n_speeds} speeds with {n_modes} modes would take roughly "
+            f"{est / 60:.0f} min (limit {MAX_SDM_TIME_S / 60:.0f} min); use fewer speeds or modes"
+        )
 
 
 def check_sdm_budget(dynamics: Any, process: Any, speeds: list[float], steps: int | None) -> None:
@@ -139,9 +153,17 @@ def check_sdm_budget(dynamics: Any, process: Any, speeds: list[float], steps: in
         )
 
 
-#: Spindle speeds per call of the library (and per progress step): bounds the memory of
-#: the vectorised ZOA (speeds x chatter frequencies) and of the SDM batches.
+#: Spindle speeds per call of the library (and per progress step) for a tool tip of one
+#: mode: bounds the memory of the vectorised ZOA (speeds x crossings x modes: 1.2 GiB for
+#: 200 speeds of prototype III's 198 modes) and of the SDM batches.
 SPEED_CHUNK = {"zoa": 200, "sdm": 10}
+
+
+def speed_chunk(method: str, n_modes: int) -> int:
+    """Speeds per library call: :data:`SPEED_CHUNK`, fewer for many modes (ZOA)."""
+    if method == "zoa":
+        return max(1, min(SPEED_CHUNK["zoa"], 2000 // max(int(n_modes), 1)))
+    return SPEED_CHUNK[method]
 
 
 def _lobes_in_chunks(
@@ -164,7 +186,7 @@ def _lobes_in_chunks(
     from flexpkm._validation import readonly
     from flexpkm.analysis.chatter import stability_lobes
 
-    size = SPEED_CHUNK[method]
+    size = speed_chunk(method, int(getattr(dynamics, "n_modes", 1)))
     parts = []
     with Progress(f"stability lobes ({method}, spindle speeds)", len(speeds)) as bar:
         for i in range(0, len(speeds), size):
@@ -493,6 +515,8 @@ def register(app: typer.Typer) -> None:
                 )
             if method == "sdm":
                 check_sdm_budget(dynamics, process, speeds, m)
+            else:
+                check_zoa_budget(int(getattr(dynamics, "n_modes", 1)), len(speeds))
         lobes = _lobes_in_chunks(dynamics, process, speeds, method=method, steps=m, depth_max=top)
         title = _title(source, info, model.name, process)
         if plot:

@@ -11,10 +11,10 @@ from flexpkm._cli._common import (
     MachineArgs,
     PlotOption,
     handle_errors,
-    joints_to_si,
+    machine_joints,
     machine_options_for,
+    machine_pose,
     parse_float_list,
-    pose_to_si,
     print_json,
 )
 from flexpkm._cli._output import Table, busy
@@ -173,9 +173,9 @@ def register(app: typer.Typer) -> None:
         mdl = load_model(machine.model_name, machine.set_ or (), kind="pkm")
         joints = pose = None
         if machine.joints is not None:
-            joints = joints_to_si(parse_float_list("--joints", machine.joints))
+            joints = machine_joints(mdl, machine.joints)
         if machine.pose is not None:
-            pose = pose_to_si(parse_float_list("--pose", machine.pose))
+            pose = machine_pose(mdl, machine.pose)
         outs = _shapes("--out-of-plane", out_of_plane)
         ins = _shapes("--in-plane", in_plane)
         if mass_ratio is not None and not mass_ratio >= 0:

@@ -128,7 +128,7 @@ def register(app: typer.Typer) -> None:
             typer.Option(
                 "--sweep",
                 help="Controllability map over a model parameter: KEY=VALUES, e.g. "
-                "pzt.3.center=linspace:0.1:0.14:9 (VALUES as for --tip-mass-scale).",
+                "pzt.3.center=linspace:0.125:0.14:4 (VALUES as for --tip-mass-scale).",
             ),
         ] = None,
         plot: PlotOption = None,

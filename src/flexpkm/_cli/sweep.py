@@ -346,42 +346,26 @@ def run_cmd(
 def _with_progress(
     spec: Any, out: str, engine: Any, resume: bool, overwrite: bool, batch: int
 ) -> Any:
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        ProgressColumn,
-        TextColumn,
-        TimeRemainingColumn,
-    )
-    from rich.text import Text
+    """:func:`run_sweep` with progress on stderr: the points of this run (a resumed run's
+    earlier points are not part of its rate), a bar on a terminal, lines in a log."""
+    from contextlib import ExitStack
 
+    from flexpkm._cli._output import Progress, busy
     from flexpkm.sweep import run_sweep
 
-    class Rate(ProgressColumn):
-        def render(self, task: Any) -> Text:
-            s = task.finished_speed or task.speed
-            return Text("" if s is None else f"{s:.1f} points/s")
-
-    columns = (
-        TextColumn("sweep"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        Rate(),
-        TextColumn("ETA"),
-        TimeRemainingColumn(),
-    )
-    with Progress(*columns, console=Console(stderr=True), transient=False) as bar:
-        task = bar.add_task("sweep", total=spec.n_points)
-        first: list[int] = []
+    with ExitStack() as stack:
+        setup = stack.enter_context(ExitStack())
+        setup.enter_context(busy(f"sweep of {spec.n_points} points: preparing the store"))
+        state: dict[str, Any] = {}
 
         def update(done: int, total: int) -> None:
-            if not first:  # points from an earlier run: not part of this run's rate
-                first.append(done)
-                bar.reset(task, total=total - done)
+            if "bar" not in state:  # the first call: the store is ready
+                setup.close()
+                state["first"] = done
+                state["bar"] = stack.enter_context(Progress("sweep (points)", total - done))
                 return
-            bar.update(task, completed=done - first[0])
+            bar = state["bar"]
+            bar.advance(done - state["first"] - bar.done)
 
         return run_sweep(
             spec,

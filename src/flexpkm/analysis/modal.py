@@ -135,6 +135,10 @@ def mac(phi_a: ArrayLike, phi_b: ArrayLike, weight: Any = None) -> Array:
 
 
 # eq=False: identity equality and hashing (fields hold numpy arrays)
+#: A mode with less than this share of translational kinetic energy is a rotation mode.
+ROTATION_SHARE = 0.5
+
+
 @dataclass(frozen=True, eq=False)
 class ModalResult:
     """Modes of an :class:`~flexpkm.fem.FEModel` (frozen; arrays read-only).
@@ -168,6 +172,12 @@ class ModalResult:
         Part of ``zeta`` from the discrete joint/support dashpots,
         ``phi_rᵀ C phi_r / (2 omega_r)`` (the diagonal, proportional-damping approximation;
         off-diagonal modal coupling by non-proportional dashpots is neglected).
+    translational_share : ndarray (n_modes,)
+        Share of each mode's kinetic energy in the translational dofs (their own mass
+        blocks, ``sum(direction energies) / kinetic energy``; the translation-rotation
+        coupling terms of consistent element masses are assigned to neither).  A mode
+        below :data:`ROTATION_SHARE` is a rotation mode: :attr:`dominant_direction` says
+        ``"rotation"`` rather than naming an arbitrary axis.
     """
 
     omega: Array
@@ -182,6 +192,7 @@ class ModalResult:
     sturm_checked: bool
     fe: FEModel
     zeta_discrete: Array | None = None
+    translational_share: Array | None = None
 
     @property
     def n_modes(self) -> int:
@@ -202,8 +213,15 @@ class ModalResult:
 
     @property
     def dominant_direction(self) -> tuple[str, ...]:
-        """Per mode, the global direction (x, y, z) with most translational kinetic energy."""
-        return tuple("xyz"[i] for i in np.argmax(self.direction, axis=0))
+        """Per mode, the global direction (x, y, z) with most translational kinetic energy,
+        or ``"rotation"`` where less than :data:`ROTATION_SHARE` of the kinetic energy is
+        translational (a pure rotation has no translational direction)."""
+        axes = np.argmax(self.direction, axis=0)
+        share = self.translational_share
+        return tuple(
+            "rotation" if share is not None and share[k] < ROTATION_SHARE else "xyz"[i]
+            for k, i in enumerate(axes)
+        )
 
     def full_shapes(self) -> Array:
         """Mode shapes in full coordinates ``(n_full, n_modes)`` (6 per mesh node first)."""
@@ -273,6 +291,9 @@ class ModalResult:
             "strain_energy_fraction": self.strain_energy.tolist(),
             "kinetic_energy_fraction": self.kinetic_energy.tolist(),
             "direction_fraction": self.direction.tolist(),
+            "translational_energy_fraction": None
+            if self.translational_share is None
+            else self.translational_share.tolist(),
             "sturm_checked": self.sturm_checked,
         }
 
@@ -481,7 +502,7 @@ def modal_analysis(
         with np.errstate(divide="ignore", invalid="ignore"):
             z_disc = np.where(omega > 0, cc / (2.0 * np.where(omega > 0, omega, 1.0)), 0.0)
         z = readonly(np.asarray(z) + z_disc)
-    se, ke, dr = _energies(fe, flex_vec, flex_lam)
+    se, ke, dr, share = _energies(fe, flex_vec, flex_lam)
     return ModalResult(
         omega=readonly(omega.copy()),
         shapes=readonly(flex_vec.copy()),
@@ -495,6 +516,7 @@ def modal_analysis(
         sturm_checked=bool(checked),
         fe=fe,
         zeta_discrete=readonly(z_disc),
+        translational_share=share,
     )
 
 
@@ -684,8 +706,11 @@ def _eigsh(
     return np.asarray(lam[order]), np.asarray(vec[:, order])
 
 
-def _energies(fe: FEModel, phi: Array, lam: Array) -> tuple[Array, Array, Array]:
+def _energies(fe: FEModel, phi: Array, lam: Array) -> tuple[Array, Array, Array, Array]:
     se, ke, dr = fe.energies(phi)
+    total = ke.sum(axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        share = np.where(total > 0, dr.sum(axis=0) / np.where(total > 0, total, 1.0), 0.0)
 
     def frac(a: Array) -> Array:
         s = a.sum(axis=0, keepdims=True)
@@ -693,4 +718,4 @@ def _energies(fe: FEModel, phi: Array, lam: Array) -> tuple[Array, Array, Array]
             out = np.where(s > 0, a / np.where(s > 0, s, 1.0), 0.0)
         return readonly(np.clip(out, 0.0, 1.0))
 
-    return frac(se), frac(ke), frac(dr)
+    return frac(se), frac(ke), frac(dr), readonly(np.clip(share, 0.0, 1.0))

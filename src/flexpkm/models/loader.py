@@ -47,6 +47,11 @@ def embedded_models() -> list[str]:
     return sorted(p.name[:-5] for p in data.iterdir() if p.name.endswith(".toml"))
 
 
+def _what(label: str) -> str:
+    """``model 'mmt'`` for an embedded model, ``model file 'x.toml'`` for a file."""
+    return f"model {label!r}" if label in embedded_models() else f"model file {label!r}"
+
+
 def _read_source(source: str | Path) -> tuple[str, str]:
     """Return (text, label) for an embedded name or a file path."""
     if isinstance(source, str) and source in embedded_models():
@@ -72,7 +77,7 @@ def load_raw(source: str | Path) -> tuple[dict[str, Any], str]:
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ModelFileError(f"model file {label!r} is not valid TOML: {exc}") from exc
+        raise ModelFileError(f"{_what(label)} is not valid TOML: {exc}") from exc
     return raw, label
 
 
@@ -143,11 +148,11 @@ def _apply(
 def _schema_for(kind: Any, label: str) -> type[BaseModel]:
     if kind is None:
         raise ModelFileError(
-            f"model file {label!r}: missing key 'kind' (expected one of {', '.join(KINDS)})"
+            f"{_what(label)}: missing key 'kind' (expected one of {', '.join(KINDS)})"
         )
     if not isinstance(kind, str) or kind not in KINDS:
         raise ModelFileError(
-            f"model file {label!r}: kind must be one of {', '.join(KINDS)}, got {kind!r}"
+            f"{_what(label)}: kind must be one of {', '.join(KINDS)}, got {kind!r}"
         )
     module, _, cls = KINDS[kind].partition(":")
     schema = getattr(importlib.import_module(module), cls)
@@ -173,8 +178,12 @@ def _format_errors(
             lines.append(f"missing key {loc!r}")
             continue
         got = err.get("input")
+        if err["type"] in ("model_type", "model_attributes_type", "dict_type"):
+            # pydantic says "instance of Beam": the user wrote a value where a table goes
+            lines.append(f"{loc}: expected a table of keys ([{loc}] in the file), got {got!r}")
+            continue
         lines.append(f"{loc}: {msg[0].lower() + msg[1:]}, got {got!r}" if loc else msg)
-    head = f"model file {label!r}: "
+    head = f"{_what(label)}: "
     return head + (
         "; ".join(lines)
         if len(lines) <= 3
@@ -201,7 +210,7 @@ def validate_raw(
     except ValidationError as exc:
         raise ModelFileError(_format_errors(exc, label, set(overridden), what)) from None
     except (ValueError, TypeError) as exc:  # validators raising plain errors
-        raise ModelFileError(f"model file {label!r}: {exc}") from None
+        raise ModelFileError(f"{_what(label)}: {exc}") from None
 
 
 @overload

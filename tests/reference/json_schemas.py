@@ -202,9 +202,12 @@ def keys_without_unit(doc: Any, path: tuple[str, ...] = ()) -> set[str]:
     elif isinstance(doc, list):
         for v in doc:
             out |= keys_without_unit(v, path)
-    elif isinstance(doc, (int, float)) and not isinstance(doc, bool):
-        if not any(unit_of(k) or is_dimensionless(k) or k in MODEL_PARAMETER_KEYS for k in path):
-            out.add(".".join(path))
+    elif (
+        isinstance(doc, (int, float))
+        and not isinstance(doc, bool)
+        and not any(unit_of(k) or is_dimensionless(k) or k in MODEL_PARAMETER_KEYS for k in path)
+    ):
+        out.add(".".join(path))
     return out
 
 

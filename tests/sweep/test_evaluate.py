@@ -44,7 +44,7 @@ def _compare_with_cli(values: dict[str, np.ndarray], cli: dict) -> None:  # type
     for j, d in enumerate("xyz"):
         h = np.abs(
             np.asarray(cli["receptance_m_per_N"][d + d]["re"])
-            + 1j * np.asarray(cli["H"][d + d]["im"])
+            + 1j * np.asarray(cli["receptance_m_per_N"][d + d]["im"])
         )
         k = int(np.argmax(h))
         assert values["dominant_frequency"][j] == f[k]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -76,7 +76,7 @@ def _study(
     if len(parts) == 1:
         return parts[0]
 
-    def cat(name: str) -> object:
+    def cat(name: str) -> Any:
         return readonly(np.concatenate([getattr(p, name) for p in parts]))
 
     return dataclasses.replace(

@@ -84,3 +84,13 @@ def test_unit_suffixes() -> None:
 def test_a_number_without_a_unit_is_found() -> None:
     doc = {"schema_version": 1, "a": {"freq_hz": [1.0]}, "b": [{"stiffness": 2.0}]}
     assert js.keys_without_unit(doc) == {"b.stiffness"}
+
+
+def test_docs_list_every_schema_and_every_unitless_key() -> None:
+    doc = (js.OUT.parent / "json.md").read_text(encoding="utf-8")
+    for command in js.SAMPLES:
+        assert f"`{command}`" in doc and js.path_of(command).name in doc, command
+    for key in (*js.DIMENSIONLESS_KEYS, *js.DIMENSIONLESS_SUFFIXES, *js.MODEL_PARAMETER_KEYS):
+        assert f"`{key}`" in doc, key
+    for suffix in js.UNITS:
+        assert f"`{suffix}`" in doc, suffix

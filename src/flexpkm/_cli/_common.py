@@ -81,6 +81,7 @@ def handle_errors(func: F) -> F:
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
+            check_output_parents(kwargs)
             return func(*args, **kwargs)
         except FlexpkmError as exc:
             fail(str(exc), json_out=bool(kwargs.get("json_out")))
@@ -99,6 +100,33 @@ def handle_errors(func: F) -> F:
             )
 
     return wrapper  # type: ignore[return-value]
+
+
+#: The options that name a file or directory a command writes (parameter -> option).
+OUTPUT_OPTIONS = {
+    "plot": "--plot",
+    "out": "--out",
+    "export": "--export",
+    "shapes_out": "--shapes-out",
+}
+
+
+def check_output_parents(kwargs: dict[str, Any]) -> None:
+    """Refuse an output path whose directory does not exist: ``--plot typo/dir/x.png``
+    must not create ``typo/dir`` (a command creates at most the last component, e.g. the
+    directory ``--export out/`` names)."""
+    from pathlib import Path
+
+    for name, option in OUTPUT_OPTIONS.items():
+        value = kwargs.get(name)
+        if value is None or value == "" or isinstance(value, bool):
+            continue
+        parent = Path(str(value)).expanduser().parent
+        if not parent.is_dir():
+            raise InputError(
+                f"{option}: directory {str(parent)!r} does not exist (create it first), "
+                f"got {str(value)!r}"
+            )
 
 
 def fail(message: str, *, json_out: bool = False) -> NoReturn:

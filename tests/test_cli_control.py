@@ -22,7 +22,7 @@ def test_json_per_scheme_with_issue_keys(tmp_path: Path) -> None:
         str(tmp_path / "s.png"),
     )
     assert res.exit_code == 0, res.stderr
-    data = json.loads(res.stdout)
+    data = json.loads(res.stdout)["schemes"]
     assert [d["scheme"] for d in data] == ["standard-irc", "resonance-shifted-irc", "modified-irc"]
     for d in data:
         assert set(d["attenuation_db"]) == {"mode1", "mode3"}
@@ -51,7 +51,7 @@ def test_given_gains_and_single_scheme() -> None:
         "--json",
     )
     assert res.exit_code == 0, res.stderr
-    (d,) = json.loads(res.stdout)
+    (d,) = json.loads(res.stdout)["schemes"]
     assert d["gains"] == {"k": 2000.0, "p": 20.0, "delta": -0.1, "K": 0.2}
 
 
@@ -78,7 +78,7 @@ def test_ranges_file(tmp_path: Path) -> None:
         "--json",
     )
     assert res.exit_code == 0, res.stderr
-    (d,) = json.loads(res.stdout)
+    (d,) = json.loads(res.stdout)["schemes"]
     assert set(d["attenuation_db"]) == {"mode1", "mode2"}
 
 
@@ -207,7 +207,7 @@ def test_smartlink_plant() -> None:
         "--json",
     )
     assert res.exit_code == 0, res.stderr
-    (d,) = json.loads(res.stdout)
+    (d,) = json.loads(res.stdout)["schemes"]
     # thesis section 5.4.1: >= 10 dB on mode 1 with the smart-link plants too
     assert d["attenuation_db"]["mode1"] >= 10.0
 
@@ -219,7 +219,7 @@ def test_unstable_sampled_design_warns_on_stderr_with_json(tmp_path: Path) -> No
         "--shift-gain", "50", "--json",
     )  # fmt: skip
     assert res.exit_code == 0, res.stderr
-    (d,) = json.loads(res.stdout)
+    (d,) = json.loads(res.stdout)["schemes"]
     assert d["discrete"]["stable_for_all_plants"] is False
     assert "UNSTABLE" in res.stderr
 

@@ -224,7 +224,7 @@ def _parse_identify(items: list[str], model: BaseModel) -> dict[str, float | Non
 
 
 def _comparison_table(title: str, cmp: Any) -> Any:
-    from rich.table import Table
+    from flexpkm._cli._output import Table
 
     table = Table(title=title)
     for col in ("test", "f test [Hz]", "model", "f model [Hz]", "error [%]", "MAC", "zeta test"):
@@ -363,9 +363,7 @@ def register(app: typer.Typer) -> None:
         Time records are turned into FRFs first (as ``flexpkm ema frf``); a UFF file of FRFs
         is fitted as it is.  Thesis section 3.2.3 (multimode fit, modal damping).
         """
-        from rich.console import Console
-        from rich.table import Table
-
+        from flexpkm._cli._output import Table
         from flexpkm.ema import identify_modes, write_uff_modes
         from flexpkm.errors import InputError
 
@@ -412,7 +410,7 @@ def register(app: typer.Typer) -> None:
                 f"{e['mac_neighbour']:.2f}",
                 f"{e['complexity']:.3f}",
             )
-        Console().print(table)
+        table.print()
         for line in frf.rejected:
             typer.echo(f"rejected: {line}")
 
@@ -589,7 +587,6 @@ def register(app: typer.Typer) -> None:
         Thesis section 3.2.3 (the FE model takes the modal damping of the tests) and 6.2
         (joint stiffness and damping from experiments).
         """
-        from rich.console import Console
 
         from flexpkm.ema import (
             RESIDUALS,
@@ -664,9 +661,8 @@ def register(app: typer.Typer) -> None:
         if json_out:
             print_json(data)
             return
-        console = Console()
-        console.print(_comparison_table("test against the start model", first))
-        console.print(_comparison_table("test against the updated model", last))
+        _comparison_table("test against the start model", first).print()
+        _comparison_table("test against the updated model", last).print()
         for line in header[1:]:
             typer.echo(line)
         if out is not None:

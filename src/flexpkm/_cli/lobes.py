@@ -346,8 +346,7 @@ def _title(source: str, info: dict[str, Any], milling: str, process: MillingProc
 
 
 def _print_table(title: str, lobes: StabilityLobes, method: str) -> None:
-    from rich.console import Console
-    from rich.table import Table
+    from flexpkm._cli._output import Table
 
     depth = lobes.critical_depth
     table = Table(title=f"{title}: lobe minima ({method})")
@@ -358,7 +357,7 @@ def _print_table(title: str, lobes: StabilityLobes, method: str) -> None:
         lower_right = i == depth.size - 1 or depth[i] <= depth[i + 1]
         if lower_left and lower_right and math.isfinite(depth[i]):
             table.add_row(f"{lobes.rpm[i]:.0f}", f"{depth[i] * 1e3:.4g}", lobes.kind[i])
-    Console().print(table)
+    table.print()
 
 
 def register(app: typer.Typer) -> None:

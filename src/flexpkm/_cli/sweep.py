@@ -386,8 +386,8 @@ def show_cmd(
 ) -> None:
     """Dimensions, status counts and the range of the dynamic stiffness of a sweep."""
     from rich.console import Console
-    from rich.table import Table
 
+    from flexpkm._cli._output import Table
     from flexpkm.sweep import open_sweep, point_dims, sweep_statistics
 
     ds = open_sweep(store)
@@ -419,7 +419,7 @@ def show_cmd(
         t.add_column(col, justify="right")
     for d, v in dims.items():
         t.add_row(d, str(v["size"]), f"{v['min']:.6g}", f"{v['max']:.6g}", v["units"])
-    con.print(t)
+    t.print(con)
     con.print(", ".join(f"{k}: {n}" for k, n in stats["status"].items() if n))
     t = Table(title="over the computed points")
     for col in ("variable", "direction", "min", "median", "max", "units"):
@@ -431,7 +431,7 @@ def show_cmd(
             t.add_row(
                 var, d, f"{s['min']:.4g}", f"{s['median']:.4g}", f"{s['max']:.4g}", per["units"]
             )
-    con.print(t)
+    t.print(con)
 
 
 def _parse_at(text: str | None, ds: Any) -> dict[str, float]:

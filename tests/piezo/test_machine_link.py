@@ -15,7 +15,6 @@ from flexpkm.kinematics.pprs import joints_vector
 from flexpkm.models import load_model, with_overrides
 from flexpkm.piezo import build_smartlink, smartlink_beam, tip_properties
 from flexpkm.piezo.machine_link import (
-    STATIC_MODE_HZ,
     build_pkm_link,
     insert_smart_link,
     pkm_link_family,
@@ -160,15 +159,15 @@ def test_mode_sets_fall_in_the_ranges_of_fig_5_13(family: object) -> None:
 
 def test_family_static_correction(family: object) -> None:
     """The family's G(0) is the FE model's exact static gain C K^-1 B (residual flexibility
-    of every mode left out in the last, non-physical mode)."""
+    of every mode left out in the feed-through D >= 0)."""
     fam = family.family
     g0 = np.array([p.static_gain[0, 0] for p in family.plants])
     np.testing.assert_allclose(fam.dc_gain(), g0, rtol=1e-12)
-    np.testing.assert_allclose(fam.omega[:, -1], 2 * np.pi * STATIC_MODE_HZ)
+    assert np.all(fam.feedthrough > 0)  # the left-out modes' residues are >= 0
     assert fam.is_collocated()
-    assert fam.n_modes == 4 and fam.nominal == 0
+    assert fam.n_modes == 3 and fam.nominal == 0
     bare = pkm_link_family(MODEL, TABLE_5_2[:1], static_correction=False)
-    assert bare.family.n_modes == 3
+    assert bare.family.n_modes == 3 and np.all(bare.family.feedthrough == 0)
     assert bare.family.dc_gain()[0] < 0.5 * g0[0]  # the three sets carry < half of G(0)
 
 

@@ -1,12 +1,27 @@
-"""Robust vibration control of the smart link: IRC schemes, tuning, QFT, discretisation.
+"""Robust vibration control of the smart link: IRC over plant sets, judged in the sampled loop.
 
-Layer ``control`` (see shared/design.md): builds on :mod:`flexpkm.systems`; every plant set
-is a :class:`flexpkm.systems.ModalFamily` (the smart-link one from
-:func:`flexpkm.piezo.collocated_family`).
+Layer ``control`` (see shared/design.md): builds on :mod:`flexpkm.systems`.
+
+* Plant sets (:mod:`~flexpkm.control.sets`): :class:`BoxSet` (``table51_box()``,
+  ``load_plant_ranges(path)``), :class:`TipMassSet` (``smartlink_tip_mass_set(model)``),
+  :class:`ConfigurationSet` (a finite set, e.g. the PKM link's configurations:
+  :func:`flexpkm.control.pkm_link.configuration_set`),
+  each with the largest static gain over the whole set (``dc_gain_bound()``).
+* IRC schemes (:mod:`~flexpkm.control.irc`): :class:`IRCController` -- every scheme is
+  ``K_fb(s) = K - k_int/(s + p_eq)`` (``feedback_gains``).
+* Guaranteed continuous-time stability over a set: :func:`dc_stability`,
+  :func:`dc_loop_gain`, :func:`dc_stable_range` (negative-imaginary DC condition).
+* The sampled loop (:mod:`~flexpkm.control.sampled`): :class:`SampledLoop`,
+  :func:`sample_plants`; :func:`discretise`, :func:`discrete_loop`.
+* Robust design (:mod:`~flexpkm.control.robust`): :func:`tune_robust`,
+  :func:`evaluate_design`, :func:`lowest_sample_rate`, :class:`TuningOptions`.
+* The thesis's comparison (:mod:`~flexpkm.control.study`): :func:`compare_schemes`,
+  :func:`thesis_procedure`, :func:`qft_view`.
+* All three pairs and the tip output: :mod:`flexpkm.control.mimo`.
 
 References
 ----------
-Thesis chapter 5.
+Thesis chapter 5, section 6.2.
 """
 
 from flexpkm.control.closed_loop import (
@@ -38,53 +53,80 @@ from flexpkm.control.irc import (
     equivalent_plant_modal,
     stable_gain_range,
 )
-from flexpkm.control.plants import (
-    MAX_RANDOM_PLANTS,
-    family_from_ranges,
+from flexpkm.control.robust import (
+    DCStability,
+    DesignEvaluation,
+    RobustDesign,
+    SampleRateResult,
+    TuningOptions,
+    check_sample_rate,
+    dc_loop_gain,
+    dc_stability,
+    dc_stable_range,
+    evaluate_design,
+    lowest_sample_rate,
+    tune_robust,
+)
+from flexpkm.control.sampled import SampledLoop, SampledPlants, sample_plants
+from flexpkm.control.sets import (
+    BoxSet,
+    ConfigurationSet,
+    DCGainBound,
+    PlantSet,
+    TipMassSet,
     load_plant_ranges,
+    smartlink_tip_mass_set,
+    table51_box,
     table51_family,
 )
 from flexpkm.control.study import (
-    ControlStudy,
-    EvaluationOptions,
-    SchemeResult,
+    ControlComparison,
+    QFTView,
+    ThesisProcedure,
     compare_schemes,
-    evaluate_scheme,
+    qft_view,
+    sampled_gain_margin,
+    thesis_procedure,
 )
 from flexpkm.control.tuning import (
     SingleModeOptimum,
-    TuningOptions,
-    TuningResult,
     check_target_modes,
     choose_feedthrough,
     feedthrough_limit,
     irc_zero,
-    sampled_gain_limit,
     single_mode_optimum,
-    tune_irc,
-    tune_shift_gain,
 )
 
 __all__ = [
     "MAX_FS_HZ",
-    "MAX_RANDOM_PLANTS",
     "SCHEMES",
+    "BoxSet",
     "ClosedLoopFRF",
-    "ControlStudy",
+    "ConfigurationSet",
+    "ControlComparison",
+    "DCGainBound",
+    "DCStability",
+    "DesignEvaluation",
     "DiscreteController",
     "DiscreteLoop",
-    "EvaluationOptions",
     "GainRange",
     "IRCController",
-    "SchemeResult",
+    "PlantSet",
+    "QFTView",
+    "RobustDesign",
+    "SampleRateResult",
+    "SampledLoop",
+    "SampledPlants",
     "SingleModeOptimum",
+    "ThesisProcedure",
     "TimeResponse",
+    "TipMassSet",
     "TuningOptions",
-    "TuningResult",
     "attenuation_db",
     "bessel_filter",
     "c_header",
     "check_fs_hz",
+    "check_sample_rate",
     "check_target_modes",
     "chirp",
     "choose_feedthrough",
@@ -92,23 +134,30 @@ __all__ = [
     "closed_loop_matrices",
     "closed_loop_poles",
     "compare_schemes",
+    "dc_loop_gain",
+    "dc_stability",
+    "dc_stable_range",
     "default_omega",
     "discrete_loop",
     "discretise",
     "equivalent_plant_modal",
-    "evaluate_scheme",
+    "evaluate_design",
     "export_c_header",
     "export_json",
-    "family_from_ranges",
     "feedthrough_limit",
     "irc_zero",
     "load_plant_ranges",
+    "lowest_sample_rate",
+    "qft_view",
+    "sample_plants",
     "sample_rate_warnings",
-    "sampled_gain_limit",
+    "sampled_gain_margin",
     "single_mode_optimum",
+    "smartlink_tip_mass_set",
     "stable_gain_range",
+    "table51_box",
     "table51_family",
+    "thesis_procedure",
     "time_response",
-    "tune_irc",
-    "tune_shift_gain",
+    "tune_robust",
 ]

@@ -8,11 +8,12 @@
  *                             its anti-aliasing filter (state space in fixed arrays)
  *
  * One sample k of the loop (the model of flexpkm.control.discrete_loop):
- *   y_k = Cy x_k                  plant output (sensor voltage before the filter) [V]
- *   m_k = Cm x_k                  measured output (after the anti-aliasing filter) [V]
- *   u_k = K(m_k)                  controller output, negative feedback included [V]
  *   v_k = d_k + u_{k - D}         actuator voltage: disturbance + delayed control [V]
+ *   m_k = Cm x_k + Dm v_k         measured output (after the anti-aliasing filter) [V]
+ *   u_k = K(m_k)                  controller output, negative feedback included [V]
+ *   y_k = Cy x_k + Dy v_k         plant output (sensor voltage before the filter) [V]
  *   x_{k+1} = Ad x_k + Bd v_k     D = FLEXPKM_RT_DELAY samples of computation delay
+ * (D = 0: v_k = d_k + u_k and Dm = 0.)
  */
 #ifndef FLEXPKM_RT_H
 #define FLEXPKM_RT_H
@@ -37,10 +38,10 @@ typedef struct {
 /* Zero state (plant at rest, controller and delay line cleared). */
 void flexpkm_rt_reset(flexpkm_rt_state *s);
 
-/* Plant output y = Cy x [V]. */
+/* Plant output Cy x [V] (without the feed-through Dy v). */
 double flexpkm_rt_plant_output(const flexpkm_rt_state *s);
 
-/* Measured output m = Cm x [V] (after the anti-aliasing filter). */
+/* Measured output Cm x [V] (after the anti-aliasing filter; without Dm v). */
 double flexpkm_rt_plant_measured(const flexpkm_rt_state *s);
 
 /* x <- Ad x + Bd v for the actuator voltage v [V]. */

@@ -45,7 +45,7 @@ def test_output_validates_against_its_schema(command: str, args: list[str], file
     # null, never a string, for a value JSON cannot hold
     assert not {"inf", "-inf", "nan", "Infinity"} & {s.strip().lower() for s in _strings(data)}
     if command not in js.MIRRORS:
-        missing = js.keys_without_unit(data)
+        missing = js.keys_without_unit(data, command=command)
         assert not missing, f"numbers without a unit in their key: {sorted(missing)}"
 
 
@@ -94,3 +94,6 @@ def test_docs_list_every_schema_and_every_unitless_key() -> None:
         assert f"`{key}`" in doc, key
     for suffix in js.UNITS:
         assert f"`{suffix}`" in doc, suffix
+    for command, keys in js.KEYS_WITH_DOCUMENTED_UNIT.items():
+        for key in keys:
+            assert f"`{key}`" in doc, (command, key)

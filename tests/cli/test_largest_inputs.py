@@ -93,13 +93,24 @@ CASES: list[tuple[str, str, str]] = [
     ("sweep show", "sweep show {tmp}/s.zarr", "ran"),
     ("sweep plot", "sweep plot {tmp}/s.zarr --out {tmp}/m.png", "ran"),
     ("report", "report --out {tmp}/report", "progress"),
+    ("control", "control --n-check 100000 --modes 40 --scheme all", "refused"),
+    ("control", "control --plant pkm-link --scheme all --n-check 100000", "refused"),
+    ("control", "control --plant pkm-link --scheme all --n-check 6500", "progress"),
+    ("rt", "rt --duration 600 --fs-hz 1e6", "refused"),
+]
+
+#: Largest inputs that still fail: (arguments, the error they end in, its cause).
+KNOWN_FAILURES = [
+    (
+        "rt --plant table51 --duration 600",
+        "OverflowError",
+        "flexpkm.control.runtime.run.run_program: the subprocess timeout 10 + 2 n period "
+        "overflows poll() for long runs (OverflowError; a library fix, issue 10's module)",
+    ),
 ]
 
 #: Commands whose largest inputs are not driven here yet, and why.
-NOT_YET = {
-    "control": "rewritten on branch integrate-control (issue 10)",
-    "rt": "rewritten on branch integrate-control (issue 10)",
-}
+NOT_YET: dict[str, str] = {}
 
 
 def _env() -> dict[str, str]:
@@ -185,3 +196,14 @@ def test_every_command_has_a_largest_input_case() -> None:
     for cmd, args, expect in CASES:
         assert args.split()[: len(cmd.split())] == cmd.split(), args
         assert expect in ("refused", "ran", "progress")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("args", "error", "cause"), KNOWN_FAILURES)
+def test_known_failures_still_fail(args: str, error: str, cause: str, scratch: Path) -> None:
+    """A known failure is recorded, not hidden: while it crashes with ``error`` the test is
+    an expected failure; once it behaves otherwise the test fails, to move it to CASES."""
+    problem = _judge(args, "ran", scratch)
+    if problem is not None and "crashed" in problem and error in problem:
+        pytest.xfail(f"{problem} -- {cause}")
+    pytest.fail(f"{args} no longer crashes with {error} ({problem}): move it to CASES")

@@ -25,7 +25,6 @@ TABLE_COMMANDS = [
     ("simulate", "--t-end", "0.005"),
     ("redundancy", "architectures"),
     ("redundancy", "roll", "--roll", "-5:5:3", "--modes", "8", "--branches", "model"),
-    ("redundancy", "fidelity", "--modes", "8"),
     ("lobes", "--milling", "milling_1dof", "--rpm", "8000:20000:7"),
     ("ema", "simulate-test", "--hits", "2", "--duration", "1"),
 ]

@@ -124,6 +124,14 @@ SAMPLES: dict[str, list[list[str]]] = {
     ],
     "sweep show": [["sweep", "show", "{tmp}/s.zarr"]],
     "sweep plot": [["sweep", "plot", "{tmp}/s.zarr", "--out", "{tmp}/map.png"]],
+    "control": [
+        ["control", "--scheme", "standard-irc", "--n-check", "30", "--no-rate-search"],
+        [
+            "control", "--plant", "table51", "--scheme", "modified-irc", "--k", "200",
+            "--p", "0", "--delta", "-0.25", "--shift-gain", "0.2", "--n-check", "20",
+        ],
+    ],
+    "rt": [["rt", "--plant", "table51", "--duration", "0.5", "--deterministic-only"]],
 }  # fmt: skip
 
 UNITS = {
@@ -164,11 +172,16 @@ DIMENSIONLESS_KEYS = frozenset(
         "variation", "correlation", "singular_values", "residual_rms", "test_mode",
         "model_mode", "updated_modes", "repeated_with", "test_zeta", "model_zeta",
         "claims", "softest_direction_agreement", "freq_error", "std_rel", "coherence_mean",
+        "K", "mu", "delta_d", "order", "aa_order", "delay_samples", "controller_sections",
+        "rounds", "tuned_modes", "target_modes", "pair", "steps", "deadline_misses",
+        "nominal_loop_violations", "zeta_range", "tip_mass_scale_range",
+        "steady_state_residual",
     }
 )  # fmt: skip
 DIMENSIONLESS_SUFFIXES = ("_ratio", "_fraction", "_share", "_index", "_index_all", "_scale",
-                          "_rel", "_count", "_rel_error", "_rel_error_median")  # fmt: skip
-DIMENSIONLESS_PREFIXES = ("n_",)
+                          "_rel", "_count", "_rel_error", "_rel_error_median",
+                          "_gain_margin")  # fmt: skip
+DIMENSIONLESS_PREFIXES = ("n_", "fraction_", "largest_stable_K")
 
 #: Values of a model-file parameter named beside them (``"parameter"``/``"key"``, e.g.
 #: ``--sweep beam.thickness=...``, ``ema update --identify structure.servo_stiffness``):
@@ -177,6 +190,23 @@ MODEL_PARAMETER_KEYS = frozenset(
     {"values", "value", "start", "std", "identifiable_std", "directions", "ln_coefficients",
      "damping"}
 )  # fmt: skip
+
+#: control and rt (flexpkm.control's to_dict, issue 10): keys whose unit is not yet in the
+#: key, with the unit their docstrings give; the schema states it ("[rad/s]").  Left: a
+#: rename in flexpkm.control (docs/json.md says so).
+KEYS_WITH_DOCUMENTED_UNIT: dict[str, dict[str, str]] = {
+    "control": {
+        "k": "rad/s", "p": "rad/s", "k_int": "rad/s", "p_eq": "rad/s", "delta": "V/V",
+        "feedthrough": "V/V", "feedthrough_range": "V/V", "residues": "rad^2/s^2",
+        "residue_range": "rad^2/s^2", "a": "-", "b": "-", "sos": "-",
+    },
+    "rt": {
+        "k": "rad/s", "p": "rad/s", "delta": "V/V", "feedthrough": "V/V",
+        "feedthrough_range": "V/V", "residues": "rad^2/s^2", "residue_range": "rad^2/s^2",
+        "compute_ns_per_step": "ns", "compute_ns_per_step_free": "ns",
+        "max_abs_diff_vs_python": "V", "timed_vs_deterministic_max_diff": "V",
+    },
+}  # fmt: skip
 
 #: Documents that mirror a file rather than a computation: ``model show`` prints the model
 #: file (its keys and SI units are the model-file format's), ``sweep show/plot`` the Zarr
@@ -193,19 +223,24 @@ def is_dimensionless(key: str) -> bool:
     )
 
 
-def keys_without_unit(doc: Any, path: tuple[str, ...] = ()) -> set[str]:
-    """Dotted paths of the numbers in ``doc`` that no key on their path gives a unit."""
+def keys_without_unit(doc: Any, path: tuple[str, ...] = (), command: str = "") -> set[str]:
+    """Dotted paths of the numbers in ``doc`` that no key on their path gives a unit (nor
+    :data:`KEYS_WITH_DOCUMENTED_UNIT` for ``command``)."""
     out: set[str] = set()
+    known = KEYS_WITH_DOCUMENTED_UNIT.get(command, {})
     if isinstance(doc, dict):
         for k, v in doc.items():
-            out |= keys_without_unit(v, (*path, str(k)))
+            out |= keys_without_unit(v, (*path, str(k)), command)
     elif isinstance(doc, list):
         for v in doc:
-            out |= keys_without_unit(v, path)
+            out |= keys_without_unit(v, path, command)
     elif (
         isinstance(doc, (int, float))
         and not isinstance(doc, bool)
-        and not any(unit_of(k) or is_dimensionless(k) or k in MODEL_PARAMETER_KEYS for k in path)
+        and not any(
+            unit_of(k) or is_dimensionless(k) or k in MODEL_PARAMETER_KEYS or k in known
+            for k in path
+        )
     ):
         out.add(".".join(path))
     return out
@@ -238,13 +273,13 @@ def _type(x: Any) -> str:
     return "object"
 
 
-def infer(samples: list[Any], key: str = "") -> dict[str, Any]:
+def infer(samples: list[Any], key: str = "", command: str = "") -> dict[str, Any]:
     """A schema every sample satisfies."""
     types = {_type(s) for s in samples}
     if "integer" in types and "number" in types:
         types.discard("integer")
     out: dict[str, Any] = {}
-    unit = unit_of(key)
+    unit = unit_of(key) or KEYS_WITH_DOCUMENTED_UNIT.get(command, {}).get(key)
     if unit:
         out["description"] = f"[{unit}]"
     objects = [s for s in samples if isinstance(s, dict)]
@@ -253,19 +288,19 @@ def infer(samples: list[Any], key: str = "") -> dict[str, Any]:
         keys = sorted({k for o in objects for k in o})
         # a mapping keyed by data (directions, names) rather than a record: many keys of
         # one shape -- described by additionalProperties
-        out["properties"] = {k: infer([o[k] for o in objects if k in o], k) for k in keys}
+        out["properties"] = {k: infer([o[k] for o in objects if k in o], k, command) for k in keys}
         out["required"] = [k for k in keys if all(k in o for o in objects)]
     if arrays:
         items = [v for a in arrays for v in a]
         if items:
-            out["items"] = infer(items, key)
+            out["items"] = infer(items, key, command)
     out["type"] = sorted(types) if len(types) > 1 else types.pop()
     return out
 
 
 def schema_for(command: str, outputs: list[dict[str, Any]]) -> dict[str, Any]:
     """The document schema of ``command`` from its sample outputs."""
-    body = infer(outputs)
+    body = infer(outputs, "", command)
     body["properties"]["schema_version"] = {"const": 1}
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",

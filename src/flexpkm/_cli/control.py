@@ -19,6 +19,27 @@ from flexpkm._cli._common import (
 from flexpkm.errors import InputError
 
 _SCHEMES = ("standard-irc", "resonance-shifted-irc", "modified-irc")
+
+#: Largest memory of the confirmation sample accepted up front [bytes].
+MAX_CHECK_BYTES = 1 << 30
+
+
+def check_confirmation_sample(n_check: int, modes: int | None) -> None:
+    """Refuse a ``--n-check`` whose frequency responses would not fit in memory: each
+    member holds up to ~256 frequencies x max(10, modes) complex values in about 4 arrays
+    at once (measured: one (20004, 231, 10) complex array of 705 MiB for the PKM-link set,
+    (100004, 49, 10) for the smart link)."""
+    per = 256 * max(10, modes or 3) * 16 * 4
+    est = n_check * per
+    if est > MAX_CHECK_BYTES:
+        most = MAX_CHECK_BYTES // per
+        raise InputError(
+            f"--n-check: {n_check} members of the confirmation sample need about "
+            f"{est / 2**30:.1f} GiB (limit {MAX_CHECK_BYTES / 2**30:.0f} GiB, at most {most} "
+            f"at {max(10, modes or 3)} modes)"
+        )
+
+
 _PLANTS = ("smartlink", "table51", "ranges", "pkm-link")
 #: Thesis Table 5.2's configurations (the vibration-control experiments).
 TABLE_5_2 = "T52-Home,T52-AA,T52-BB,T52-CC"
@@ -260,6 +281,7 @@ def register(app: typer.Typer) -> None:
         check_real("--mu", mu, lo=0.5, hi=MAX_MU)
         check_choice("--method", method, METHODS)
         nc = check_int("--n-check", n_check, lo=0, hi=100_000)
+        check_confirmation_sample(nc, modes)
         sd = check_int("--seed", seed, lo=0)
         out_dir = None
         if export is not None:

@@ -17,6 +17,12 @@ from flexpkm._cli._common import (
 from flexpkm._cli.control import TABLE_5_2, pkm_link_plants
 from flexpkm.errors import InputError, StabilityError
 
+#: Most controller steps of one ``flexpkm rt`` run: the closed, open and timed runs and the
+#: Python reference each keep their signals (about :data:`RT_ARRAYS` float64 of the run's
+#: length; measured: a (2400, 250000) array at 600 s, 1 MHz), about 1 GiB here.
+RT_ARRAYS = 12
+MAX_RT_STEPS = 1.0e7
+
 _SCHEMES = ("standard-irc", "resonance-shifted-irc", "modified-irc")
 _PLANTS = ("smartlink", "table51", "pkm-link")
 
@@ -172,12 +178,16 @@ def register(app: typer.Typer) -> None:
                 "for an own target to DIR.",
             ),
         ] = None,
-        k: Annotated[float | None, typer.Option("--k", help="IRC gain k (skips tuning).")] = None,
+        k: Annotated[
+            float | None, typer.Option("--k", help="IRC gain k [rad/s] (skips tuning).")
+        ] = None,
         p: Annotated[float | None, typer.Option("--p", help="IRC pole p [rad/s].")] = None,
-        delta: Annotated[float | None, typer.Option("--delta", help="Feed-through.")] = None,
+        delta: Annotated[
+            float | None, typer.Option("--delta", help="IRC feed-through delta [V/V].")
+        ] = None,
         shift_gain: Annotated[
             float | None,
-            typer.Option("--shift-gain", help="K of the shifted schemes with --k/--p/--delta."),
+            typer.Option("--shift-gain", help="K [-] of the shifted schemes with --k/--p/--delta."),
         ] = None,
         json_out: JsonOption = False,
     ) -> None:
@@ -210,6 +220,13 @@ def register(app: typer.Typer) -> None:
         check_choice("--mode", mode, ("sleep", "busy"))
         fs = check_fs_hz(fs_hz, "--fs-hz")
         dur = check_real("--duration", duration, lo=0.0, lo_open=True, hi=600.0)
+        n_steps = dur * fs
+        if n_steps > MAX_RT_STEPS:
+            raise InputError(
+                f"--duration/--fs-hz: {dur:g} s at {fs:g} Hz is {n_steps:.3g} steps; the runs "
+                f"keep ~{RT_ARRAYS} signals of that length ({8 * RT_ARRAYS * n_steps / 2**30:.1f} "
+                f"GiB), at most {MAX_RT_STEPS:.0f} steps"
+            )
         aa = check_real("--aa-cutoff-hz", aa_cutoff_hz, lo=0.0)
         nc = check_int("--n-check", n_check, lo=0, hi=100_000)
         cutoff = None if aa == 0.0 else aa

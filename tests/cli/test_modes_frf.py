@@ -133,7 +133,10 @@ def test_frf_direct_and_frame() -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (("modes", "--model", "prototype3", "--pose", "0,0,0.2"), "pose needs 6 values"),
+        (
+            ("modes", "--model", "prototype3", "--pose", "0,0,0.2"),
+            "--pose: model 'prototype3' takes 6 values x,y,z [m],a,b,c [deg]",
+        ),
         (("modes", "--model", "prototype3", "--pose", "0,0,0.9,0,0,0"), "unreachable"),
         (("modes", "--model", "prototype3", "--config", "ZZ"), "unknown configuration"),
         (("modes", "--model", "mmt", "--pose", "-0.0225,0,0.135"), "singular"),
@@ -142,7 +145,10 @@ def test_frf_direct_and_frame() -> None:
             "at most one",
         ),
         (("modes", "--frame", "portal_frame", "--config", "AA"), "--frame takes no --config"),
-        (("modes", "--model", "prototype3", "--joints", "1,2"), "joints must be 6 finite values"),
+        (
+            ("modes", "--model", "prototype3", "--joints", "1,2"),
+            "--joints: model 'prototype3' takes 6 values",
+        ),
         (("modes", "--model", "mmt", "--set", "link.colour=1"), "unknown --set key"),
         (("frf", "--model", "mmt", "--fmax-hz", "-3"), "--fmax-hz"),
         (("frf", "--model", "mmt", "--method", "fast"), "--method"),
@@ -186,5 +192,5 @@ def test_frf_unwritable_plot_exits_2_naming_it(tmp_path: Path) -> None:
     blocker.write_text("x")
     r = run_cli("frf", "--model", "mmt", "--n-freq", "5", "--plot", str(blocker / "f.png"))
     assert r.exit_code == 2, (r.stdout, r.stderr)
-    assert "--plot: cannot write" in r.stderr
+    assert f"--plot: {str(blocker)!r} is not a directory" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1

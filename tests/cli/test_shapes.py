@@ -133,9 +133,9 @@ def test_report_cli_bad_input(tmp_path: Path) -> None:
     afile = tmp_path / "a.txt"
     afile.write_text("x")
     for args, needle in (
-        (["--only", "no_such_section"], "unknown section"),
-        (["--out", str(afile)], "existing file"),
-        (["--out", ""], "out_dir"),
+        (["--only", "no_such_section"], "--only: unknown section"),
+        (["--out", str(afile)], "--out must be a directory, but"),
+        (["--out", ""], "--out must name a directory"),  # the option, not the API's out_dir
     ):
         res = run_cli("report", *args)
         assert res.exit_code == 2, (args, res.stderr)

@@ -40,16 +40,19 @@ def _compare_with_cli(values: dict[str, np.ndarray], cli: dict) -> None:  # type
     kmin = [cli["min_dynamic_stiffness_N_per_m"][d] for d in "xyz"]
     np.testing.assert_array_equal(values["min_dynamic_stiffness"], kmin)
     np.testing.assert_array_equal(values["natural_frequency"], cli["natural_freq_hz"][:8])
-    f = np.asarray(cli["freq_hz"])
     for j, d in enumerate("xyz"):
         h = np.abs(
             np.asarray(cli["receptance_m_per_N"][d + d]["re"])
             + 1j * np.asarray(cli["receptance_m_per_N"][d + d]["im"])
         )
-        k = int(np.argmax(h))
-        assert values["dominant_frequency"][j] == f[k]
-        assert values["peak_compliance"][j] == h[k]
-        assert values["min_dynamic_stiffness"][j] == 1.0 / h[k]
+        # the highest peak, located between the grid points (issue 15 item 5)
+        top = cli["compliance_peaks"][d][0]
+        assert values["dominant_frequency"][j] == top["freq_hz"]
+        assert values["peak_compliance"][j] == top["receptance_abs_m_per_N"]
+        assert values["min_dynamic_stiffness"][j] == pytest.approx(
+            1.0 / top["receptance_abs_m_per_N"], rel=1e-12
+        )
+        assert h.max() <= top["receptance_abs_m_per_N"] * (1 + 1e-12)  # no grid point above it
 
 
 def test_joint_point_equals_flexpkm_frf_alone() -> None:

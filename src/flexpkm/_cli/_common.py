@@ -122,6 +122,8 @@ def check_output_parents(kwargs: dict[str, Any]) -> None:
         if value is None or value == "" or isinstance(value, bool):
             continue
         parent = Path(str(value)).expanduser().parent
+        if parent.exists() and not parent.is_dir():
+            raise InputError(f"{option}: {str(parent)!r} is not a directory, got {str(value)!r}")
         if not parent.is_dir():
             raise InputError(
                 f"{option}: directory {str(parent)!r} does not exist (create it first), "

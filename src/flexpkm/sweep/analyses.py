@@ -175,7 +175,8 @@ class TCPResponse(PointAnalysis):
 
         fe = assemble(machine.frame)
         modes = modal_analysis(fe, self.n_modes)
-        frf = frf_modal(modes, self.omega, point=self.point)
+        # the residual compliance of the truncated modes, as flexpkm frf (exact FRF)
+        frf = frf_modal(modes, self.omega, point=self.point, residual=modes.rigid_modes == 0)
         kmin = frf.min_dynamic_stiffness()
         peaks = frf.compliance_peaks()
         top = [peaks[d][0] if peaks[d] else (np.nan, np.nan) for d in DIRECTIONS]

@@ -138,7 +138,7 @@ def test_machine_json_is_the_per_configuration_analysis() -> None:
     )
     np.testing.assert_allclose(doc["critical_depth_m"], lib.lobes.critical_depth, rtol=1e-12)
     assert doc["min_critical_depth_m"] == pytest.approx(lib.min_critical_depth, rel=1e-12)
-    np.testing.assert_allclose(doc["tool_tip"]["modes_hz"], lib.modes_hz, rtol=1e-12)
+    np.testing.assert_allclose(doc["tool_tip"]["natural_freq_hz"], lib.modes_hz, rtol=1e-12)
 
 
 def test_machine_sdm_routes_overrides_and_says_the_file_modes_are_unused() -> None:
@@ -160,8 +160,8 @@ def test_machine_sdm_routes_overrides_and_says_the_file_modes_are_unused() -> No
         "lobes", "--config", "Home", "--modes", "6", "--method", "zoa", "--rpm", "3000:6000:2",
         "--json",
     )  # fmt: skip
-    f_stiff = json.loads(stiff.stdout)["tool_tip"]["modes_hz"]
-    f_base = json.loads(base.stdout)["tool_tip"]["modes_hz"]
+    f_stiff = json.loads(stiff.stdout)["tool_tip"]["natural_freq_hz"]
+    f_base = json.loads(base.stdout)["tool_tip"]["natural_freq_hz"]
     # the support modes (~576 Hz) stiffen with the rails: the override reached the machine
     assert f_stiff[4] > 1.2 * f_base[4]
 
@@ -187,7 +187,9 @@ def test_measured_frf_both_methods_and_the_fit_quality(tmp_path: Path) -> None:
     assert sdm.exit_code == 0, sdm.stderr
     fit = json.loads(sdm.stdout)
     assert fit["fit"]["receptance_fit_error"] < 1e-6
-    assert [m["freq_hz"] for m in fit["fit"]["modes"]] == pytest.approx([600.0, 700.0], rel=1e-6)
+    assert [m["natural_freq_hz"] for m in fit["fit"]["modes"]] == pytest.approx(
+        [600.0, 700.0], rel=1e-6
+    )
     assert fit["fit"]["fit_band_hz"] == [100.0, 1500.0]
     assert "reproduces the measured" in sdm.stderr
     assert fit["milling"] == "milling_pkm" and fit["process"]["radial_immersion"] == 0.5
@@ -218,3 +220,23 @@ def test_bad_structure_sources_are_one_line_and_exit_2(args: list[str], message:
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), res.stderr
     assert message in lines[0]
+
+
+@pytest.mark.parametrize(("method", "n"), [("zoa", 450), ("sdm", 25)])
+def test_speeds_in_chunks_join_exactly(method: str, n: int) -> None:
+    """The CLI solves the speeds in chunks (memory, progress): the same numbers as one
+    library call over all of them (each speed's depth is found on its own)."""
+    from flexpkm._cli.lobes import SPEED_CHUNK
+
+    assert n > SPEED_CHUNK[method]
+    res = run_cli(
+        "lobes", "--milling", "milling_1dof", "--rpm", f"8000:20000:{n}", "--method", method,
+        "--json",
+    )  # fmt: skip
+    assert res.exit_code == 0, res.stderr
+    doc = json.loads(res.stdout)
+    process, system = milling_from_model(load_model("milling_1dof"))
+    lib = stability_lobes(system, process, np.linspace(8000, 20000, n), method=method)
+    np.testing.assert_array_equal(doc["critical_depth_m"], lib.critical_depth)
+    assert doc["kind"] == list(lib.kind)
+    assert doc["min_critical_depth_m"] == lib.min_critical_depth

@@ -11,6 +11,7 @@ from flexpkm._cli._common import (
     JsonOption,
     PlotOption,
     SetOption,
+    busy,
     handle_errors,
     parse_float_list,
     print_json,
@@ -18,6 +19,27 @@ from flexpkm._cli._common import (
 from flexpkm.errors import InputError
 
 _SCHEMES = ("standard-irc", "resonance-shifted-irc", "modified-irc")
+
+#: Largest memory of the confirmation sample accepted up front [bytes].
+MAX_CHECK_BYTES = 1 << 30
+
+
+def check_confirmation_sample(n_check: int, modes: int | None) -> None:
+    """Refuse a ``--n-check`` whose frequency responses would not fit in memory: each
+    member holds up to ~256 frequencies x max(10, modes) complex values in about 4 arrays
+    at once (measured: one (20004, 231, 10) complex array of 705 MiB for the PKM-link set,
+    (100004, 49, 10) for the smart link)."""
+    per = 256 * max(10, modes or 3) * 16 * 4
+    est = n_check * per
+    if est > MAX_CHECK_BYTES:
+        most = MAX_CHECK_BYTES // per
+        raise InputError(
+            f"--n-check: {n_check} members of the confirmation sample need about "
+            f"{est / 2**30:.1f} GiB (limit {MAX_CHECK_BYTES / 2**30:.0f} GiB, at most {most} "
+            f"at {max(10, modes or 3)} modes)"
+        )
+
+
 _PLANTS = ("smartlink", "table51", "ranges", "pkm-link")
 #: Thesis Table 5.2's configurations (the vibration-control experiments).
 TABLE_5_2 = "T52-Home,T52-AA,T52-BB,T52-CC"
@@ -164,19 +186,23 @@ def register(app: typer.Typer) -> None:
         method: Annotated[
             str, typer.Option("--method", help="Discretisation: zoh | tustin | prewarp.")
         ] = "prewarp",
-        mu: Annotated[float, typer.Option("--mu", help="QFT robust-stability bound.")] = 1.2,
+        mu: Annotated[
+            float, typer.Option("--mu", help="QFT robust-stability bound on |T| [-].")
+        ] = 1.2,
         n_check: Annotated[
             int, typer.Option("--n-check", help="Random members of the confirmation sample.")
         ] = 400,
         seed: Annotated[int, typer.Option("--seed", help="Seed of the confirmation sample.")] = 0,
         shift_gain: Annotated[
-            float | None, typer.Option("--shift-gain", help="Given K of the shifted schemes.")
+            float | None, typer.Option("--shift-gain", help="Given K of the shifted schemes [-].")
         ] = None,
         k: Annotated[
-            float | None, typer.Option("--k", help="Given IRC gain k (no tuning).")
+            float | None, typer.Option("--k", help="Given IRC gain k [rad/s] (no tuning).")
         ] = None,
         p: Annotated[float | None, typer.Option("--p", help="Given IRC pole p [rad/s].")] = None,
-        delta: Annotated[float | None, typer.Option("--delta", help="Given feed-through.")] = None,
+        delta: Annotated[
+            float | None, typer.Option("--delta", help="Given feed-through delta [V/V].")
+        ] = None,
         no_rate_search: Annotated[
             bool,
             typer.Option(
@@ -215,7 +241,6 @@ def register(app: typer.Typer) -> None:
         template, confirmed on --n-check random members and the vertices).  A plant's own
         options with another --plant are an error, never ignored.
         """
-        from rich.console import Console
 
         from flexpkm._validation import check_choice, check_int, check_real
         from flexpkm.control import (
@@ -237,7 +262,6 @@ def register(app: typer.Typer) -> None:
         from flexpkm.control.sampled import check_sampling
         from flexpkm.control.study import MAX_MU
 
-        err = Console(stderr=True)
         schemes = list(_SCHEMES) if scheme == "all" else [scheme]
         for s in schemes:
             if s not in _SCHEMES:
@@ -257,6 +281,7 @@ def register(app: typer.Typer) -> None:
         check_real("--mu", mu, lo=0.5, hi=MAX_MU)
         check_choice("--method", method, METHODS)
         nc = check_int("--n-check", n_check, lo=0, hi=100_000)
+        check_confirmation_sample(nc, modes)
         sd = check_int("--seed", seed, lo=0)
         out_dir = None
         if export is not None:
@@ -295,7 +320,7 @@ def register(app: typer.Typer) -> None:
         if plant == "pkm-link":
             from flexpkm.control.pkm_link import configuration_set
 
-            with err.status("computing the PKM-link plants per configuration ..."):
+            with busy("computing the PKM-link plants per configuration ..."):
                 plants = pkm_link_plants(model, set_, configs, link, 1 if pair is None else pair)
             plant_set = configuration_set(plants, zeta_range=zr)
             if n_check == 400 and plant_set.finite:
@@ -334,7 +359,7 @@ def register(app: typer.Typer) -> None:
                 _run_mimo(mdl, SampledLoop(fs, nd, 4, fc), TuningOptions(n_check=nc, seed=sd),
                           json_out)  # fmt: skip
                 return
-            with err.status("computing the smart-link plants ..."):
+            with busy("computing the smart-link plants ..."):
                 plant_set = smartlink_tip_mass_set(
                     mdl,
                     pair=j,
@@ -375,7 +400,7 @@ def register(app: typer.Typer) -> None:
             raise InputError("--shift-gain is a given-design option: use it with --k, --p, --delta")
         if gains is not None:
             K = 0.0 if shift_gain is None else float(shift_gain)
-            with err.status(f"evaluating {len(schemes)} design(s) on {plant_set.name} ..."):
+            with busy(f"evaluating {len(schemes)} design(s) on {plant_set.name} ..."):
                 evals = [
                     evaluate_design(
                         IRCController(s, *gains, 0.0 if s == "standard-irc" else K),
@@ -394,7 +419,7 @@ def register(app: typer.Typer) -> None:
             stable = [(e.controller.scheme, e.stable_for_all_plants) for e in evals]
             study = None
         elif plants is not None:
-            with err.status(
+            with busy(
                 f"tuning {len(schemes)} scheme(s) on the sampled loop over {plant_set.name} ..."
             ):
                 pkm = design_pkm_link(
@@ -414,7 +439,7 @@ def register(app: typer.Typer) -> None:
                 (d.controller.scheme, d.evaluation.stable_for_all_plants) for d in study.designs
             ]
         else:
-            with err.status(
+            with busy(
                 f"tuning {len(schemes)} scheme(s) on the sampled loop over {plant_set.name} ..."
             ):
                 study = compare_schemes(
@@ -485,7 +510,8 @@ def _fmt(v: Any, spec: str = ".3g") -> str:
 def _print_tables(result: dict[str, Any]) -> None:
     """Rich tables: one row per design, then the findings."""
     from rich.console import Console
-    from rich.table import Table
+
+    from flexpkm._cli._output import Table
 
     console = Console()
     ps = result["plant_set"]
@@ -527,7 +553,7 @@ def _print_tables(result: dict[str, Any]) -> None:
                 att,
                 f"{d['physical_sensitivity']['sampled']['S']['peak_db']:.1f}",
             )
-        console.print(table)
+        table.print(console)
     for f in result.get("findings", []):
         console.print(f"- {f}")
     for f in result.get("pkm_link", {}).get("findings", []):
@@ -539,7 +565,7 @@ def _run_mimo(mdl: Any, loop: Any, opts: Any, json_out: bool) -> None:
 
     from flexpkm.control.mimo import mimo_study
 
-    with Console(stderr=True).status("MIMO and non-collocated study ..."):
+    with busy("MIMO and non-collocated study ..."):
         st = mimo_study(mdl, loop=loop, options=opts)
     if json_out:
         print_json(st.to_dict())

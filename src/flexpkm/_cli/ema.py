@@ -19,11 +19,11 @@ from flexpkm._cli._common import (
     JsonOption,
     MachineArgs,
     PlotOption,
+    busy,
     handle_errors,
-    joints_to_si,
+    machine_joints,
     machine_options,
-    parse_float_list,
-    pose_to_si,
+    machine_pose,
     print_json,
 )
 
@@ -40,7 +40,7 @@ ExpOption = Annotated[
     float | None,
     typer.Option(
         "--exp-window",
-        help="End value of an exponential window on all channels (e.g. 0.05); its damping "
+        help="End value [-] of an exponential window on all channels (e.g. 0.05); its damping "
         "is removed from the identified modes.",
     ),
 ]
@@ -110,14 +110,16 @@ def _frf_of(
         if len(files) > 1:
             raise InputError("give one UFF file of FRFs, or time-record files only")
         return uff_frfs[0]
-    return estimate_frf(
-        _read_hits(files),
-        estimator=estimator,
-        force_window_on=not no_force_window,
-        exp_window_end=exp_window,
-        reject_double_hits=not (keep_bad_hits or no_force_window),
-        reject_overloads=not keep_bad_hits,
-    )
+    with busy("estimating the FRFs"):
+        hits = _read_hits(files)
+        return estimate_frf(
+            hits,
+            estimator=estimator,
+            force_window_on=not no_force_window,
+            exp_window_end=exp_window,
+            reject_double_hits=not (keep_bad_hits or no_force_window),
+            reject_overloads=not keep_bad_hits,
+        )
 
 
 def _check_plot(plot: str | None) -> None:
@@ -147,7 +149,7 @@ ModesOption = Annotated[
     int | None, typer.Option("--modes", help="Model modes (default 30 PKM, 6 smart link).")
 ]
 TipMassOption = Annotated[
-    float, typer.Option("--tip-mass-scale", help="Smart link: tip mass / nominal.")
+    float, typer.Option("--tip-mass-scale", help="Smart link: tip mass / nominal [-].")
 ]
 
 
@@ -171,12 +173,12 @@ def _setup_and_model(
             raise InputError("--smartlink takes no --config, --joints or --pose")
         link = load_model(smartlink, overrides, kind="smartlink")
         return link, SmartLinkSetup(tip_mass_scale, 6 if modes is None else modes)
-    mdl = load_model(machine.model, overrides, kind="pkm")
+    mdl = load_model(machine.model_name, overrides, kind="pkm")
     joints = pose = None
     if machine.joints is not None:
-        joints = tuple(joints_to_si(parse_float_list("--joints", machine.joints)))
+        joints = tuple(machine_joints(mdl, machine.joints))
     if machine.pose is not None:
-        pose = tuple(pose_to_si(parse_float_list("--pose", machine.pose)))
+        pose = tuple(machine_pose(mdl, machine.pose))
     pts = tuple(p.strip() for p in points.split(","))
     if any(not p for p in pts):
         raise InputError(f"--points expects a comma list of point names, got {points!r}")
@@ -222,7 +224,7 @@ def _parse_identify(items: list[str], model: BaseModel) -> dict[str, float | Non
 
 
 def _comparison_table(title: str, cmp: Any) -> Any:
-    from rich.table import Table
+    from flexpkm._cli._output import Table
 
     table = Table(title=title)
     for col in ("test", "f test [Hz]", "model", "f model [Hz]", "error [%]", "MAC", "zeta test"):
@@ -238,6 +240,33 @@ def _comparison_table(title: str, cmp: Any) -> Any:
             f"{100 * e['test_zeta']:.3f} %",
         )
     return table
+
+
+#: Largest virtual test held in memory [bytes] (every record of every channel, float64).
+MAX_TEST_BYTES = 1 << 30
+
+
+def _check_record_size(hits: int, duration: float, fs_hz: float, n_channels: int) -> None:
+    """``--hits`` x ``--duration`` x ``--fs-hz`` checked by their names, before any work."""
+    from flexpkm.errors import InputError
+
+    if not (math.isfinite(fs_hz) and fs_hz > 0):
+        raise InputError(f"--fs-hz must be > 0 [Hz], got {fs_hz!r}")
+    if not (math.isfinite(duration) and duration > 0):
+        raise InputError(f"--duration must be > 0 [s], got {duration!r}")
+    n_t = round(duration * fs_hz)
+    if not 16 <= n_t <= 50_000_000:
+        raise InputError(
+            f"--duration x --fs-hz must give 16 .. 5e7 samples per record, got {n_t} "
+            f"({duration:g} s at {fs_hz:g} Hz)"
+        )
+    size = max(int(hits), 1) * n_t * n_channels * 8
+    if size > MAX_TEST_BYTES:
+        raise InputError(
+            f"--hits/--duration/--fs-hz: {hits} records of {n_t} samples x {n_channels} "
+            f"channels hold about {size / 2**30:.1f} GiB (limit {MAX_TEST_BYTES / 2**30:.0f} GiB); "
+            "use fewer --hits or a shorter --duration"
+        )
 
 
 def register(app: typer.Typer) -> None:
@@ -334,9 +363,7 @@ def register(app: typer.Typer) -> None:
         Time records are turned into FRFs first (as ``flexpkm ema frf``); a UFF file of FRFs
         is fitted as it is.  Thesis section 3.2.3 (multimode fit, modal damping).
         """
-        from rich.console import Console
-        from rich.table import Table
-
+        from flexpkm._cli._output import Table
         from flexpkm.ema import identify_modes, write_uff_modes
         from flexpkm.errors import InputError
 
@@ -355,7 +382,9 @@ def register(app: typer.Typer) -> None:
                 raise InputError(f"--max-order must be in 3..400, got {max_order}")
             step = 2 if frf.n_in == 1 else 1
             kw["orders"] = list(range(2, max_order + 1, step))
-        result = identify_modes(frf, w_band, **kw)
+        orders = kw.get("orders")
+        with busy(f"identifying modes (model orders up to {orders[-1] if orders else 'default'})"):
+            result = identify_modes(frf, w_band, **kw)
         if shapes_out is not None:
             write_uff_modes(shapes_out, result.modes)
         if plot is not None:
@@ -374,14 +403,14 @@ def register(app: typer.Typer) -> None:
         for e in d["modes"]:
             table.add_row(
                 str(e["mode"]),
-                f"{e['freq_hz']:.3f}",
+                f"{e['natural_freq_hz']:.3f}",
                 f"{100 * e['zeta']:.3f}",
                 f"{e['quality']:.2f}",
                 f"{e['reconstruction_error']:.3f}",
                 f"{e['mac_neighbour']:.2f}",
                 f"{e['complexity']:.3f}",
             )
-        Console().print(table)
+        table.print()
         for line in frf.rejected:
             typer.echo(f"rejected: {line}")
 
@@ -406,11 +435,11 @@ def register(app: typer.Typer) -> None:
             int, typer.Option("--hits", help="Hits per position (chirp periods): averages.")
         ] = 5,
         noise: Annotated[
-            float, typer.Option("--noise", help="Sensor noise / channel RMS (0.02 = 2 %).")
+            float, typer.Option("--noise", help="Sensor noise / channel RMS [-] (0.02 = 2 %).")
         ] = 0.02,
         noise_floor: Annotated[
             float,
-            typer.Option("--noise-floor", help="Sensor noise floor / largest channel's RMS."),
+            typer.Option("--noise-floor", help="Sensor noise floor / largest channel's RMS [-]."),
         ] = 1e-3,
         double_hit: Annotated[
             list[int] | None,
@@ -446,37 +475,43 @@ def register(app: typer.Typer) -> None:
         if out is not None and out.suffix.lower() not in (".uff", ".unv"):
             raise InputError(f"--out must end in .uff or .unv, got {str(out)!r}")
         mdl, setup = _setup_and_model(machine, smartlink, points, modes, tip_mass_scale)
+        n_channels = 4 if smartlink is not None else 3 * len(points.split(",")) + 3
+        # records: --hits per hammer position (one position by default), one chirp each
+        n_refs = 1 if smartlink is not None or not hit else len(hit)
+        _check_record_size(hits * n_refs, duration, fs_hz, n_channels)
         if smartlink is not None:
             if hit or double_hit:
                 raise InputError("--hit and --double-hit are for a hammer test, not --smartlink")
             if not (math.isfinite(fmax_hz) and fmax_hz > 0):
                 raise InputError(f"--fmax-hz must be > 0, got {fmax_hz!r}")
-            test = simulate_smartlink_test(
-                mdl,  # type: ignore[arg-type]
-                setup,  # type: ignore[arg-type]
-                actuator=pzt,
-                n_averages=hits,
-                fs=fs_hz,
-                duration=duration,
-                band=(0.0, 2 * math.pi * fmax_hz),
-                noise=noise,
-                noise_floor=noise_floor,
-                seed=seed,
-            )
+            with busy(f"simulating {hits} chirp record(s)"):
+                test = simulate_smartlink_test(
+                    mdl,  # type: ignore[arg-type]
+                    setup,  # type: ignore[arg-type]
+                    actuator=pzt,
+                    n_averages=hits,
+                    fs=fs_hz,
+                    duration=duration,
+                    band=(0.0, 2 * math.pi * fmax_hz),
+                    noise=noise,
+                    noise_floor=noise_floor,
+                    seed=seed,
+                )
         else:
-            test = simulate_machine_test(
-                mdl,  # type: ignore[arg-type]
-                setup,  # type: ignore[arg-type]
-                hits=None if not hit else [_parse_hit(h) for h in hit],
-                quantity=quantity,
-                n_hits=hits,
-                fs=fs_hz,
-                duration=duration,
-                noise=noise,
-                noise_floor=noise_floor,
-                double_hits=[k - 1 for k in (double_hit or [])],
-                seed=seed,
-            )
+            with busy(f"simulating {hits} hit(s) per reference"):
+                test = simulate_machine_test(
+                    mdl,  # type: ignore[arg-type]
+                    setup,  # type: ignore[arg-type]
+                    hits=None if not hit else [_parse_hit(h) for h in hit],
+                    quantity=quantity,
+                    n_hits=hits,
+                    fs=fs_hz,
+                    duration=duration,
+                    noise=noise,
+                    noise_floor=noise_floor,
+                    double_hits=[k - 1 for k in (double_hit or [])],
+                    seed=seed,
+                )
         if out is not None:
             write_uff_time(out, test.records, binary=binary)
         if plot is not None:
@@ -494,7 +529,8 @@ def register(app: typer.Typer) -> None:
         )
         typer.echo("nodes: " + ", ".join(f"{k} = {v}" for k, v in data["nodes"].items()))
         typer.echo(
-            "model modes [Hz]: " + ", ".join(f"{f:.2f}" for f in data["truth"]["freq_hz"][:12])
+            "model modes [Hz]: "
+            + ", ".join(f"{f:.2f}" for f in data["truth"]["natural_freq_hz"][:12])
         )
         if out is not None:
             typer.echo(f"wrote {out}")
@@ -537,7 +573,7 @@ def register(app: typer.Typer) -> None:
             bool, typer.Option("--no-damping", help="Do not take the test's modal damping.")
         ] = False,
         mac_min: Annotated[
-            float, typer.Option("--mac-min", help="Smallest MAC of a mode pair.")
+            float, typer.Option("--mac-min", help="Smallest MAC of a mode pair [-].")
         ] = 0.8,
         modes: ModesOption = None,
         out: Annotated[
@@ -551,7 +587,6 @@ def register(app: typer.Typer) -> None:
         Thesis section 3.2.3 (the FE model takes the modal damping of the tests) and 6.2
         (joint stiffness and damping from experiments).
         """
-        from rich.console import Console
 
         from flexpkm.ema import (
             RESIDUALS,
@@ -626,9 +661,8 @@ def register(app: typer.Typer) -> None:
         if json_out:
             print_json(data)
             return
-        console = Console()
-        console.print(_comparison_table("test against the start model", first))
-        console.print(_comparison_table("test against the updated model", last))
+        _comparison_table("test against the start model", first).print()
+        _comparison_table("test against the updated model", last).print()
         for line in header[1:]:
             typer.echo(line)
         if out is not None:

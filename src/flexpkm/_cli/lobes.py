@@ -26,6 +26,8 @@ from flexpkm._cli._common import (
     JsonOption,
     MachineArgs,
     PlotOption,
+    Progress,
+    busy,
     handle_errors,
     machine_fe,
     machine_options,
@@ -86,13 +88,144 @@ def _given(ctx: typer.Context, name: str) -> bool:
     return source is not None and source.name != "DEFAULT"
 
 
+#: Largest estimated time of a lobe diagram [s] and memory of one speed's matrices [bytes]
+#: accepted by ``flexpkm lobes`` (see :func:`sdm_cost`).
+MAX_SDM_TIME_S = 1800.0
+MAX_SDM_POINT_BYTES = 1 << 30
+
+
+def sdm_cost(n_state: int, steps: Any) -> tuple[float, float]:
+    """Rough time [s] of an SDM lobe diagram and the memory [bytes] of its largest speed.
+
+    ``n_state`` = 2 x modes of the tool tip, ``steps`` the discretisation number of each
+    speed.  Memory: the step exponentials and the monodromy matrix of one speed,
+    ``8 (3 m s^2 + 4 d^2)`` with ``s = n + 4`` and ``d = n + 2 (m + 1)`` (as batched in
+    :mod:`flexpkm.analysis.chatter.sdm`).  Time: ``2e-6 d^2 n / 2`` s per speed, measured
+    on one core for the 1-DOF benchmark (0.013 s at m = 40, 1.3 s at m = 400).
+    """
+    import numpy as np
+
+    m = np.asarray(steps, dtype=float)
+    d = n_state + 2.0 * (m + 1.0)
+    side = n_state + 4.0
+    mem = float(np.max(8.0 * (3.0 * m * side**2 + 4.0 * d**2)))
+    return float(np.sum(2e-6 * d**2 * max(1.0, n_state / 2.0))), mem
+
+
+def check_zoa_budget(n_modes: int, n_speeds: int) -> None:
+    """Refuse up front a ZOA run estimated above :data:`MAX_SDM_TIME_S`: roughly 5 ms per
+    speed and mode (measured on one core: ~1 s per speed for prototype III's 198 modes at
+    low speeds, where the lobes cross most often)."""
+    from flexpkm.errors import InputError
+
+    est = 5e-3 * n_speeds * max(n_modes, 1)
+    if est > MAX_SDM_TIME_S:
+        raise InputError(
+            f"--rpm/--modes: ZOA over {n_speeds} speeds with {n_modes} modes would take roughly "
+            f"{est / 60:.0f} min (limit {MAX_SDM_TIME_S / 60:.0f} min); use fewer speeds or modes"
+        )
+
+
+def check_sdm_budget(dynamics: Any, process: Any, speeds: list[float], steps: int | None) -> None:
+    """Refuse up front an SDM run above :data:`MAX_SDM_TIME_S` or
+    :data:`MAX_SDM_POINT_BYTES`, naming the options and the estimate."""
+    import numpy as np
+
+    from flexpkm.analysis.chatter import discretisation_steps
+    from flexpkm.errors import InputError
+
+    if steps is None:
+        m = discretisation_steps(dynamics, process, np.asarray(speeds))
+    else:
+        m = np.full(len(speeds), steps)
+    n_state = 2 * int(dynamics.n_modes)
+    t, mem = sdm_cost(n_state, m)
+    what = f"{len(speeds)} speeds (--rpm), {n_state // 2} modes, up to {int(np.max(m))} steps"
+    if mem > MAX_SDM_POINT_BYTES:
+        raise InputError(
+            f"--steps/--modes: SDM with {what} needs about {mem / 2**30:.1f} GiB per speed "
+            f"(limit {MAX_SDM_POINT_BYTES / 2**30:.0f} GiB); use fewer --steps or --modes"
+        )
+    if t > MAX_SDM_TIME_S:
+        raise InputError(
+            f"--rpm/--steps: SDM with {what} would take roughly {t / 60:.0f} min (limit "
+            f"{MAX_SDM_TIME_S / 60:.0f} min); use fewer speeds or steps, or --method zoa"
+        )
+
+
+#: Spindle speeds per call of the library (and per progress step) for a tool tip of one
+#: mode: bounds the memory of the vectorised ZOA (speeds x crossings x modes: 1.2 GiB for
+#: 200 speeds of prototype III's 198 modes) and of the SDM batches.
+SPEED_CHUNK = {"zoa": 200, "sdm": 10}
+
+
+def speed_chunk(method: str, n_modes: int) -> int:
+    """Speeds per library call: :data:`SPEED_CHUNK`, fewer for many modes (ZOA)."""
+    if method == "zoa":
+        return max(1, min(SPEED_CHUNK["zoa"], 2000 // max(int(n_modes), 1)))
+    return SPEED_CHUNK[method]
+
+
+def _lobes_in_chunks(
+    dynamics: Any,
+    process: Any,
+    speeds: list[float],
+    *,
+    method: str,
+    steps: int | None,
+    depth_max: float | None,
+) -> StabilityLobes:
+    """:func:`stability_lobes` over ``speeds`` in chunks, with progress on stderr.
+
+    Each speed's critical depth is found on its own, so the chunks join exactly.
+    """
+    import dataclasses
+
+    import numpy as np
+
+    from flexpkm._validation import readonly
+    from flexpkm.analysis.chatter import stability_lobes
+
+    size = speed_chunk(method, int(getattr(dynamics, "n_modes", 1)))
+    parts = []
+    with Progress(f"stability lobes ({method}, spindle speeds)", len(speeds)) as bar:
+        for i in range(0, len(speeds), size):
+            chunk = speeds[i : i + size]
+            parts.append(
+                stability_lobes(
+                    dynamics,
+                    process,
+                    chunk,
+                    method=method,
+                    steps=steps,
+                    depth_max=None if depth_max is None else depth_max * 1e-3,
+                )
+            )
+            bar.advance(len(chunk))
+    if len(parts) == 1:
+        return parts[0]
+
+    def cat(name: str) -> Any:
+        return readonly(np.concatenate([getattr(p, name) for p in parts]))
+
+    return dataclasses.replace(
+        parts[0],
+        rpm=cat("rpm"),
+        critical_depth=cat("critical_depth"),
+        kind=tuple(k for p in parts for k in p.kind),
+        chatter_frequency=cat("chatter_frequency"),
+        multiplier=cat("multiplier"),
+        steps=None if parts[0].steps is None else cat("steps"),
+    )
+
+
 def _pose_of(head: dict[str, Any]) -> list[float] | None:
     """The tool pose ``(x, y, z [m], a, b, c [rad])`` of a machine header, None for a frame."""
     cfg = head.get("configuration")
     if not cfg:
         return None
     p = cfg["pose"]
-    return [p["x"], p["y"], p["z"], *(math.radians(p[f"{k}_deg"]) for k in "abc")]
+    return [p["x_m"], p["y_m"], p["z_m"], *(math.radians(p[f"{k}_deg"]) for k in "abc")]
 
 
 def _modal_summary(system: ModalSystem) -> dict[str, Any]:
@@ -100,7 +233,7 @@ def _modal_summary(system: ModalSystem) -> dict[str, Any]:
 
     return {
         "n_modes": system.n_modes,
-        "modes_hz": (system.omega / (2 * math.pi)).tolist(),
+        "natural_freq_hz": (system.omega / (2 * math.pi)).tolist(),
         "zeta": system.zeta.tolist(),
         "residual_compliance": bool(system.D.any()),
         "residual_share": residual_share(system),
@@ -213,8 +346,7 @@ def _title(source: str, info: dict[str, Any], milling: str, process: MillingProc
 
 
 def _print_table(title: str, lobes: StabilityLobes, method: str) -> None:
-    from rich.console import Console
-    from rich.table import Table
+    from flexpkm._cli._output import Table
 
     depth = lobes.critical_depth
     table = Table(title=f"{title}: lobe minima ({method})")
@@ -225,7 +357,7 @@ def _print_table(title: str, lobes: StabilityLobes, method: str) -> None:
         lower_right = i == depth.size - 1 or depth[i] <= depth[i + 1]
         if lower_left and lower_right and math.isfinite(depth[i]):
             table.add_row(f"{lobes.rpm[i]:.0f}", f"{depth[i] * 1e3:.4g}", lobes.kind[i])
-    Console().print(table)
+    table.print()
 
 
 def register(app: typer.Typer) -> None:
@@ -258,7 +390,7 @@ def register(app: typer.Typer) -> None:
             str | None,
             typer.Option(
                 "--band",
-                help=r"--frf with --method sdm: band FMIN:FMAX \[Hz] of the modal fit "
+                help="--frf with --method sdm: band FMIN:FMAX [Hz] of the modal fit "
                 "(default: all the data).",
             ),
         ] = None,
@@ -273,11 +405,11 @@ def register(app: typer.Typer) -> None:
             float,
             typer.Option(
                 "--feed-deg",
-                help=r"Machine: feed direction in the base x-y plane \[deg] from x.",
+                help="Machine: feed direction in the base x-y plane [deg] from x.",
             ),
         ] = 0.0,
         rpm: Annotated[
-            str, typer.Option("--rpm", help=r"Spindle speeds FROM:TO:N \[rpm].")
+            str, typer.Option("--rpm", help="Spindle speeds FROM:TO:N [rpm].")
         ] = "5000:25000:200",
         method: Annotated[
             str,
@@ -291,7 +423,7 @@ def register(app: typer.Typer) -> None:
         ] = None,
         depth_max_mm: Annotated[
             float | None,
-            typer.Option("--depth-max-mm", help=r"SDM: largest depth scanned \[mm]."),
+            typer.Option("--depth-max-mm", help="SDM: largest depth scanned [mm]."),
         ] = None,
         plot: PlotOption = None,
         json_out: JsonOption = False,
@@ -306,14 +438,11 @@ def register(app: typer.Typer) -> None:
         (--frf, UFF 58).  --set cutting.*/mode* keys go to the milling file, others to the
         machine.
         """
-        from rich.console import Console
-
         from flexpkm._validation import check_choice, check_int, check_positive, check_real
         from flexpkm.analysis.chatter import (
             METHODS,
             milling_from_model,
             process_from_model,
-            stability_lobes,
         )
         from flexpkm.errors import InputError
         from flexpkm.models import load_model
@@ -353,8 +482,7 @@ def register(app: typer.Typer) -> None:
             milling = DEFAULT_CUT
         model = load_model(milling, to_milling, kind="milling")
         notes: list[str] = []
-        console = Console(stderr=True)
-        with console.status(f"stability lobes ({method}, {len(speeds)} speeds)"):
+        with busy("tool-tip dynamics"):
             dynamics: Any
             info: dict[str, Any] = {}
             if on_machine:
@@ -384,14 +512,11 @@ def register(app: typer.Typer) -> None:
                     f"the {len(model.mode)} [[mode]] table(s) of {model.name} are unused: the "
                     f"tool-tip dynamics come from the {source}"
                 )
-            lobes = stability_lobes(
-                dynamics,
-                process,
-                speeds,
-                method=method,
-                steps=m,
-                depth_max=None if top is None else top * 1e-3,
-            )
+            if method == "sdm":
+                check_sdm_budget(dynamics, process, speeds, m)
+            else:
+                check_zoa_budget(int(getattr(dynamics, "n_modes", 1)), len(speeds))
+        lobes = _lobes_in_chunks(dynamics, process, speeds, method=method, steps=m, depth_max=top)
         title = _title(source, info, model.name, process)
         if plot:
             from flexpkm.plotting import new_figure, save_figure

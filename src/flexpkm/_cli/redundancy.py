@@ -22,8 +22,6 @@ from collections.abc import Callable, Iterable
 from typing import Annotated, Any
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
 from flexpkm._cli._common import (
     JsonOption,
@@ -34,13 +32,14 @@ from flexpkm._cli._common import (
     parse_float_list,
     print_json,
 )
+from flexpkm._cli._output import Table, busy
 from flexpkm.errors import InputError
 
 ToolPoseOption = Annotated[
     str,
     typer.Option(
         "--pose",
-        help=r"Tool pose x,y,z \[m],a,b \[deg] (a sixth value, the roll, is ignored).",
+        help=r"Tool pose x,y,z [m],a,b [deg] (a sixth value, the roll, is ignored).",
     ),
 ]
 FmaxOption = Annotated[float, typer.Option("--fmax-hz", help="Top of the band [Hz].")]
@@ -48,6 +47,27 @@ ModesOption = Annotated[int, typer.Option("--modes", help="Modes in the superpos
 DirectionsOption = Annotated[
     str, typer.Option("--directions", help="Directions of the objective (min over them): xyz.")
 ]
+
+
+#: Rough time of one FE evaluation of a configuration (assembly, modes, exact minimum
+#: dynamic stiffness) [s]: measured 0.07-0.1 s for prototype III on one core.
+FE_EVALUATION_S = 0.1
+#: Longest estimated run accepted up front [s], and the most training points of the
+#: Gaussian-process emulator (its kernel matrices take ~3 n^2 doubles: ~0.9 GB at 6000).
+MAX_RUN_S = 1800.0
+MAX_GP_TRAIN = 6000
+
+
+def check_run_time(option: str, n_evaluations: int, what: str) -> None:
+    """Refuse up front a run whose estimate (``n_evaluations`` x :data:`FE_EVALUATION_S`)
+    exceeds :data:`MAX_RUN_S`, naming ``option`` and the estimate."""
+    est = n_evaluations * FE_EVALUATION_S
+    if est > MAX_RUN_S:
+        raise InputError(
+            f"{option}: {what} = {n_evaluations} FE evaluations would take roughly "
+            f"{est / 60:.0f} min (~{FE_EVALUATION_S:g} s each; limit {MAX_RUN_S / 60:.0f} min, "
+            f"at most {int(MAX_RUN_S / FE_EVALUATION_S)} evaluations)"
+        )
 
 
 def _model(name: str, overrides: list[str] | None) -> Any:
@@ -178,7 +198,14 @@ def roll_command(
     check_choice("--branches", branches, ("all", "model"))
     nm = check_int("--modes", modes, lo=1, hi=500)
     n = check_int("--n-rolls", n_rolls, lo=2, hi=10_000)
-    with Console(stderr=True).status("sweeping the roll"):
+    n_roll = n if roll is None else len(_roll_grid(roll))
+    n_branch = 1 if branches == "model" else 2**mdl.n_chains
+    check_run_time(
+        "--n-rolls" if roll is None else "--roll",
+        n_roll * n_branch,
+        f"{n_roll} rolls x up to {n_branch} branches",
+    )
+    with busy("sweeping the roll"):
         rs = roll_study(
             mdl,
             _tool_pose(pose),
@@ -208,7 +235,7 @@ def roll_command(
         v = rs.variation(k)
         cells = [f"{v[key]:.3g}" if v else "-" for key in ("k_x", "k_z", "f1", "f2")]
         table.add_row(str(b), iv or "none", *cells)
-    Console().print(table)
+    table.print()
     if rs.best is not None:
         typer.echo(
             f"stiffest: roll {math.degrees(rs.best.pose[5]):.4f} deg, branch {rs.best.branch}, "
@@ -259,11 +286,15 @@ def path_command(
             raise InputError(
                 f"--surrogate was trained on model {em.data.model!r}, not {mdl.name!r}"
             )
-    with Console(stderr=True).status("optimising the roll along the path"):
+    grid = _roll_grid(roll)
+    if em is None:  # the FE at every pose and roll (the surrogate takes microseconds)
+        n_poses = len(poses)
+        check_run_time("--roll", n_poses * len(grid), f"{n_poses} poses x {len(grid)} rolls")
+    with busy("optimising the roll along the path"):
         res = roll_path(
             mdl,
             poses,
-            roll_grid=_roll_grid(roll),
+            roll_grid=grid,
             max_roll_step=step,
             surrogate=em,
             band=_band(fmax_hz),
@@ -288,7 +319,7 @@ def path_command(
     for k, c in enumerate(res.rolls):
         fe = "-" if res.fe_objective is None else f"{res.fe_objective[k]:.5g}"
         table.add_row(str(k), f"{math.degrees(c):.3f}", f"{res.objective[k]:.5g}", fe)
-    Console().print(table)
+    table.print()
     typer.echo(f"bottleneck: {res.bottleneck:.5g} N/m")
 
 
@@ -296,7 +327,11 @@ def surrogate_command(
     model: ModelOption = "prototype3",
     n: Annotated[int, typer.Option("--n", help="FE evaluations (feasible poses).")] = 200,
     test_fraction: Annotated[
-        float, typer.Option("--test-fraction", help="Share held out for the error.")
+        float,
+        typer.Option(
+            "--test-fraction",
+            help="Share of the FE points held out to measure the error [-], in (0, 1).",
+        ),
     ] = 0.25,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the sampling and split.")] = 0,
     modes: ModesOption = 20,
@@ -318,7 +353,18 @@ def surrogate_command(
     count = check_int("--n", n, lo=4, hi=100_000)
     nm = check_int("--modes", modes, lo=1, hi=500)
     dirs = _directions(directions)
-    with Console(stderr=True).status(f"{count} FE evaluations and the fit"):
+    from flexpkm._validation import check_real
+
+    frac = check_real("--test-fraction", test_fraction, lo=0.0, hi=1.0, hi_open=True)
+    n_train = count - round(count * frac)
+    if n_train > MAX_GP_TRAIN:
+        raise InputError(
+            f"--n: {count} points leave {n_train} for training; the Gaussian process holds "
+            f"~3 n^2 doubles ({3 * 8 * n_train**2 / 2**30:.1f} GiB), at most {MAX_GP_TRAIN} "
+            "training points"
+        )
+    check_run_time("--n", count, f"{count} poses")
+    with busy(f"{count} FE evaluations and the fit"):
         data = sample_training_set(mdl, count, seed=seed, band=_band(fmax_hz), n_modes=nm)
         em = train_emulator(data, test_fraction=test_fraction, seed=seed, directions=dirs)
     if out is not None:
@@ -329,7 +375,7 @@ def surrogate_command(
     d = em.to_dict()
     err = d["held_out_error"]
     typer.echo(
-        f"{em.name}: {d['n_train']} training points, {d['fe_seconds_per_point']:.3f} s per FE point"
+        f"{em.name}: {d['n_train']} training points, {d['fe_time_per_point_s']:.3f} s per FE point"
     )
     if err is not None:
         o = err["objective_rel_error"]
@@ -366,7 +412,7 @@ def architectures_command(
     mdls = [_model(m, set_) for m in names]
     band = _band(fmax_hz)
     w = np.linspace(band[0], band[1], 1000)
-    with Console(stderr=True).status("FE models of the architectures"):
+    with busy("FE models of the architectures"):
         cmp = compare_architectures(mdls, config, w, n_modes=check_int("--modes", modes, lo=1))
     if plot is not None:
         from flexpkm.plotting import new_figure, save_figure
@@ -390,7 +436,7 @@ def architectures_command(
             f"{cmp.first_mode_hz[k]:.1f}",
             f"{cmp.total_mass[k]:.2f}",
         )
-    Console().print(table)
+    table.print()
     for claim, holds in cmp.thesis_claims().items():
         typer.echo(f"thesis: {claim}: {'holds' if holds else 'does not hold'}")
 

@@ -6,9 +6,22 @@ from typing import Annotated, Any
 
 import typer
 
-from flexpkm._cli._common import JsonOption, SetOption, handle_errors, parse_float_list, print_json
+from flexpkm._cli._common import (
+    JsonOption,
+    SetOption,
+    busy,
+    handle_errors,
+    parse_float_list,
+    print_json,
+)
 from flexpkm._cli.control import TABLE_5_2, pkm_link_plants
 from flexpkm.errors import InputError, StabilityError
+
+#: Most controller steps of one ``flexpkm rt`` run: the closed, open and timed runs and the
+#: Python reference each keep their signals (about :data:`RT_ARRAYS` float64 of the run's
+#: length; measured: a (2400, 250000) array at 600 s, 1 MHz), about 1 GiB here.
+RT_ARRAYS = 12
+MAX_RT_STEPS = 1.0e7
 
 _SCHEMES = ("standard-irc", "resonance-shifted-irc", "modified-irc")
 _PLANTS = ("smartlink", "table51", "pkm-link")
@@ -165,12 +178,16 @@ def register(app: typer.Typer) -> None:
                 "for an own target to DIR.",
             ),
         ] = None,
-        k: Annotated[float | None, typer.Option("--k", help="IRC gain k (skips tuning).")] = None,
+        k: Annotated[
+            float | None, typer.Option("--k", help="IRC gain k [rad/s] (skips tuning).")
+        ] = None,
         p: Annotated[float | None, typer.Option("--p", help="IRC pole p [rad/s].")] = None,
-        delta: Annotated[float | None, typer.Option("--delta", help="Feed-through.")] = None,
+        delta: Annotated[
+            float | None, typer.Option("--delta", help="IRC feed-through delta [V/V].")
+        ] = None,
         shift_gain: Annotated[
             float | None,
-            typer.Option("--shift-gain", help="K of the shifted schemes with --k/--p/--delta."),
+            typer.Option("--shift-gain", help="K [-] of the shifted schemes with --k/--p/--delta."),
         ] = None,
         json_out: JsonOption = False,
     ) -> None:
@@ -184,7 +201,6 @@ def register(app: typer.Typer) -> None:
         deterministic run to the Python loop and the measured vs predicted attenuation.
         """
         import numpy as np
-        from rich.console import Console
 
         from flexpkm._validation import check_choice, check_int, check_real
         from flexpkm.control import (
@@ -204,6 +220,13 @@ def register(app: typer.Typer) -> None:
         check_choice("--mode", mode, ("sleep", "busy"))
         fs = check_fs_hz(fs_hz, "--fs-hz")
         dur = check_real("--duration", duration, lo=0.0, lo_open=True, hi=600.0)
+        n_steps = dur * fs
+        if n_steps > MAX_RT_STEPS:
+            raise InputError(
+                f"--duration/--fs-hz: {dur:g} s at {fs:g} Hz is {n_steps:.3g} steps; the runs "
+                f"keep ~{RT_ARRAYS} signals of that length ({8 * RT_ARRAYS * n_steps / 2**30:.1f} "
+                f"GiB), at most {MAX_RT_STEPS:.0f} steps"
+            )
         aa = check_real("--aa-cutoff-hz", aa_cutoff_hz, lo=0.0)
         nc = check_int("--n-check", n_check, lo=0, hi=100_000)
         cutoff = None if aa == 0.0 else aa
@@ -216,8 +239,8 @@ def register(app: typer.Typer) -> None:
             if len(band) != 2:
                 raise InputError(f"--chirp-hz expects f0,f1, got {chirp_hz!r}")
             chirp = (band[0], band[1])
-        err = Console(stderr=True)
-        with err.status("building the plant set ..."):
+
+        with busy("building the plant set ..."):
             pset = _plant_set(plant, model, set_, configs, link, pair)
         if plant == "pkm-link":
             family, names = pset.family, list(pset.labels)
@@ -249,7 +272,7 @@ def register(app: typer.Typer) -> None:
             if scheme == "standard-irc" and K != 0.0:
                 raise InputError("--shift-gain applies to the shifted schemes")
             given = IRCController(scheme, k, p, delta, K)
-            with err.status(f"evaluating {scheme} at {fs:g} Hz ..."):
+            with busy(f"evaluating {scheme} at {fs:g} Hz ..."):
                 ev = evaluate_design(given, pset, targets, loop=loop_cfg, options=opts)
             controller = given
         else:
@@ -257,7 +280,7 @@ def register(app: typer.Typer) -> None:
                 raise InputError(
                     "--shift-gain is a given-design option: use it with --k, --p, --delta"
                 )
-            with err.status(f"tuning {scheme} on the sampled loop at {fs:g} Hz ..."):
+            with busy(f"tuning {scheme} on the sampled loop at {fs:g} Hz ..."):
                 design = tune_robust(pset, scheme, targets, loop=loop_cfg, options=opts)
             ev, controller = design.evaluation, design.controller
         loop = sampled_loop(ev.discrete, family, idx, aa_cutoff_hz=cutoff)
@@ -275,7 +298,7 @@ def register(app: typer.Typer) -> None:
             )
             for t in targets
         }
-        with err.status(f"running {dur:g} s at {fs:g} Hz ({mode}) ..."):
+        with busy(f"running {dur:g} s at {fs:g} Hz ({mode}) ..."):
             report = run_rt(
                 loop,
                 duration_s=dur,
@@ -321,8 +344,7 @@ def _closed(ev: Any, family: Any, idx: int) -> Any:
 
 
 def _print_table(out: dict[str, Any]) -> None:
-    from rich.console import Console
-    from rich.table import Table
+    from flexpkm._cli._output import Table
 
     table = Table(title=f"flexpkm rt: {out['scheme']} on {out['plant']} ({out['configuration']})")
     table.add_column("quantity")
@@ -353,4 +375,4 @@ def _print_table(out: dict[str, Any]) -> None:
         )
     for r in rows:
         table.add_row(*r)
-    Console().print(table)
+    table.print()

@@ -2,18 +2,41 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
 from flexpkm._cli._common import (
     JsonOption,
     PlotOption,
+    Progress,
     SetOption,
     handle_errors,
     parse_float_list,
     print_json,
+    print_table,
 )
+
+#: Most results (families x mass ratios) one call computes and prints.
+MAX_RECORDS = 100_000
+_CHUNK = 2000
+
+
+def _joined(parts: list[Any]) -> Any:
+    """One ShapeSweep from the sweeps of consecutive chunks of the mass ratios."""
+    import dataclasses
+
+    import numpy as np
+
+    from flexpkm._validation import readonly
+
+    if len(parts) == 1:
+        return parts[0]
+    return dataclasses.replace(
+        parts[0],
+        mass_ratios=readonly(np.concatenate([p.mass_ratios for p in parts])),
+        beta_l=readonly(np.vstack([p.beta_l for p in parts])),
+    )
 
 
 def register(app: typer.Typer) -> None:
@@ -41,7 +64,7 @@ def register(app: typer.Typer) -> None:
         rotary_inertia_ratio: Annotated[
             float,
             typer.Option(
-                "--rotary-inertia-ratio", help="j = J / (m_link L^2) at the platform end."
+                "--rotary-inertia-ratio", help="j = J / (m_link L^2) [-] at the platform end."
             ),
         ] = 0.0,
         modes: Annotated[int, typer.Option("--modes", help="Number of flexible modes.")] = 4,
@@ -56,8 +79,6 @@ def register(app: typer.Typer) -> None:
 
         Thesis ch. 2.1.4, eq. (2.37)-(2.42), Figs 2.7-2.10.
         """
-        from rich.console import Console
-        from rich.table import Table
 
         from flexpkm._validation import check_int, check_nonnegative
         from flexpkm.beams.shapes import SHAPES, LinkProperties, get_shape, shape_sweep
@@ -86,9 +107,22 @@ def register(app: typer.Typer) -> None:
             ratios = parse_float_list("--mass-ratio", mass_ratio)
         if any(r < 0 for r in ratios):
             raise InputError(f"--mass-ratio values must be >= 0, got {mass_ratio!r}")
-        console = Console(stderr=True)
-        with console.status("solving shape functions"):
-            sweeps = [shape_sweep(n, ratios, n_modes, rotary_inertia_ratio=j) for n in names]
+        n_records = len(names) * len(ratios)
+        if n_records > MAX_RECORDS:
+            raise InputError(
+                f"--shape/--mass-ratio: {len(names)} families x {len(ratios)} mass ratios = "
+                f"{n_records} results, at most {MAX_RECORDS} (about "
+                f"{MAX_RECORDS * (120 + 40 * n_modes) / 1e6:.0f} MB of JSON); split the range"
+            )
+        sweeps = []
+        with Progress("shape functions", n_records) as bar:
+            for n in names:
+                parts = []
+                for k in range(0, len(ratios), _CHUNK):  # chunks give the same roots
+                    chunk = ratios[k : k + _CHUNK]
+                    parts.append(shape_sweep(n, chunk, n_modes, rotary_inertia_ratio=j))
+                    bar.advance(len(chunk))
+                sweeps.append(_joined(parts))
         if plot:
             from flexpkm.plotting import save_figure
             from flexpkm.plotting.shapes import shape_frequency_figure
@@ -102,28 +136,38 @@ def register(app: typer.Typer) -> None:
             save_figure(fig, plot)
         records = [rec for sw in sweeps for rec in sw.records(link)]
         if json_out:
-            print_json(records)
-            return
-        table = Table(
-            title=f"shape functions of the {mdl.name} link (L = {link.length:g} m, "
-            f"m_link = {link.mass * 1e3:.2f} g, j = {j:g})"
-        )
-        table.add_column("shape", justify="left", no_wrap=True)
-        table.add_column("r")
-        table.add_column("rigid")
-        for k in range(n_modes):
-            table.add_column(f"βL_{k + 1}")
-        for k in range(n_modes):
-            table.add_column(f"f_{k + 1} [Hz]")
-        for rec in records:
-            table.add_row(
-                rec["shape"],
-                f"{rec['mass_ratio']:.4g}",
-                str(rec["rigid_modes"]),
-                *(f"{b:.6f}" for b in rec["beta_L"]),
-                *(f"{f:.1f}" for f in rec["freq_hz"]),
+            print_json(
+                {
+                    "model": mdl.name,
+                    "link": {
+                        "length_m": link.length,
+                        "mass_kg": link.mass,
+                        "bending_stiffness_N_m2": link.EI,
+                    },
+                    "results": records,
+                }
             )
-        out = Console()
-        Console(width=max(out.width, 40 + 22 * n_modes)).print(table)
+            return
+        print_table(
+            f"shape functions of the {mdl.name} link (L = {link.length:g} m, "
+            f"m_link = {link.mass * 1e3:.2f} g, j = {j:g})",
+            [
+                "shape",
+                "r [-]",
+                "rigid modes",
+                *(f"beta_L_{k + 1} [-]" for k in range(n_modes)),
+                *(f"f_{k + 1} [Hz]" for k in range(n_modes)),
+            ],
+            [
+                [
+                    rec["shape"],
+                    f"{rec['mass_ratio']:.4g}",
+                    str(rec["rigid_modes"]),
+                    *(f"{b:.6f}" for b in rec["beta_L"]),
+                    *(f"{f:.1f}" for f in rec["natural_freq_hz"]),
+                ]
+                for rec in records
+            ],
+        )
         if plot:
-            console.print(f"figure written to {plot}")
+            typer.echo(f"figure written to {plot}", err=True)

@@ -5,20 +5,19 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
 from flexpkm._cli._common import (
     JsonOption,
     MachineArgs,
     PlotOption,
     handle_errors,
-    joints_to_si,
-    machine_options,
+    machine_joints,
+    machine_options_for,
+    machine_pose,
     parse_float_list,
-    pose_to_si,
     print_json,
 )
+from flexpkm._cli._output import Table, busy
 from flexpkm.errors import FlexpkmError, InputError
 
 
@@ -52,12 +51,34 @@ def _named(option: str, func: Any, *args: Any, **kwargs: Any) -> Any:
         raise type(exc)(f"{option}: {exc}") from None
 
 
+def _check_time_grid(t_end: float, dt: float) -> tuple[float, float]:
+    """``--t-end`` and ``--dt`` checked by their option names (the output grid's size
+    bounded by :data:`flexpkm.dynamics.response.MAX_SAMPLES`)."""
+    import math
+
+    from flexpkm.dynamics.response import MAX_SAMPLES
+
+    if not (math.isfinite(t_end) and t_end > 0):
+        raise InputError(f"--t-end must be a finite time > 0 [s], got {t_end!r}")
+    if not (math.isfinite(dt) and dt > 0):
+        raise InputError(f"--dt must be a finite step > 0 [s], got {dt!r}")
+    if dt > t_end:
+        raise InputError(f"--dt must be <= --t-end ({t_end:g} s), got {dt:g} s")
+    n = math.floor(t_end / dt * (1.0 + 1e-9)) + 1
+    if n > MAX_SAMPLES:
+        raise InputError(
+            f"--t-end/--dt: {t_end:g} s at a {dt:g} s step is {n} output samples, at most "
+            f"{MAX_SAMPLES} (raise --dt or shorten --t-end)"
+        )
+    return t_end, dt
+
+
 def register(app: typer.Typer) -> None:
     """Add the ``simulate`` command to ``app``."""
 
     @app.command("simulate")
     @handle_errors
-    @machine_options
+    @machine_options_for("mmt")  # the thesis simulates the mMT (section 2.2.3)
     def simulate_cmd(
         machine: MachineArgs,
         link: Annotated[
@@ -66,7 +87,10 @@ def register(app: typer.Typer) -> None:
         ] = None,
         mass_ratio: Annotated[
             float | None,
-            typer.Option("--mass-ratio", help="r: platform mass = n r m_link (default: model)."),
+            typer.Option(
+                "--mass-ratio",
+                help="Mass ratio r [-]: platform mass = n r m_link (default: the model's).",
+            ),
         ] = None,
         out_of_plane: Annotated[
             str,
@@ -77,7 +101,7 @@ def register(app: typer.Typer) -> None:
         ] = "pinned-pinned:1,pinned-pinned:2",
         impulse: Annotated[
             str | None,
-            typer.Option("--impulse", help=r"Tool-tip impulse Ix,Iy,Iz \[N s] at t = 0."),
+            typer.Option("--impulse", help="Tool-tip impulse Ix,Iy,Iz [N s] at t = 0."),
         ] = None,
         trajectory: Annotated[
             str | None,
@@ -87,16 +111,16 @@ def register(app: typer.Typer) -> None:
             ),
         ] = None,
         t_end: Annotated[
-            float | None, typer.Option("--t-end", help=r"End time \[s] (0.1; link: 20).")
+            float | None, typer.Option("--t-end", help="End time [s] (0.1; link: 20).")
         ] = None,
         dt: Annotated[
-            float | None, typer.Option("--dt", help=r"Output step \[s] (1e-4; link: 0.01).")
+            float | None, typer.Option("--dt", help="Output step [s] (1e-4; link: 0.01).")
         ] = None,
         gravity: Annotated[
             bool, typer.Option("--gravity/--no-gravity", help="Gravity along -z.")
         ] = True,
         damping: Annotated[
-            float, typer.Option("--damping", help="Modal damping ratio of the links.")
+            float, typer.Option("--damping", help="Modal damping ratio of the links [-].")
         ] = 0.0,
         plot: PlotOption = None,
         json_out: JsonOption = False,
@@ -108,17 +132,19 @@ def register(app: typer.Typer) -> None:
         """
         from flexpkm.models import load_model
 
-        console = Console(stderr=True)
         if link is not None:
             from flexpkm.dynamics.spinup import SpinupBeam, simulate_spinup
 
+            te, step = _check_time_grid(
+                20.0 if t_end is None else t_end, 0.01 if dt is None else dt
+            )
             lm = load_model(link, machine.set_ or (), kind="link")
             beam = SpinupBeam.from_model(lm)
-            with console.status("integrating the spin-up"):
+            with busy("integrating the spin-up"):
                 spin = simulate_spinup(
                     beam,
-                    t_end=_named("--t-end", float, 20.0 if t_end is None else t_end),
-                    dt=0.01 if dt is None else dt,
+                    t_end=te,
+                    dt=step,
                 )
             if plot:
                 from flexpkm.plotting import save_figure
@@ -128,7 +154,7 @@ def register(app: typer.Typer) -> None:
             if json_out:
                 print_json(spin.to_dict())
                 return
-            Console().print(
+            typer.echo(
                 f"{lm.name}: largest |tip deflection| {spin.max_abs_deflection:.6g} m"
                 + (" (diverged)" if spin.diverged else "")
             )
@@ -143,12 +169,13 @@ def register(app: typer.Typer) -> None:
 
         if machine.frame is not None:
             raise InputError("--frame: simulate takes a PKM model (--model) or --link")
-        mdl = load_model(machine.model, machine.set_ or (), kind="pkm")
+        te, step = _check_time_grid(0.1 if t_end is None else t_end, 1e-4 if dt is None else dt)
+        mdl = load_model(machine.model_name, machine.set_ or (), kind="pkm")
         joints = pose = None
         if machine.joints is not None:
-            joints = joints_to_si(parse_float_list("--joints", machine.joints))
+            joints = machine_joints(mdl, machine.joints)
         if machine.pose is not None:
-            pose = pose_to_si(parse_float_list("--pose", machine.pose))
+            pose = machine_pose(mdl, machine.pose)
         outs = _shapes("--out-of-plane", out_of_plane)
         ins = _shapes("--in-plane", in_plane)
         if mass_ratio is not None and not mass_ratio >= 0:
@@ -176,11 +203,11 @@ def register(app: typer.Typer) -> None:
             gravity=gravity,
             zeta=_named("--damping", float, damping),
         )
-        with console.status("integrating"):
+        with busy("integrating"):
             res = simulate(
                 dyn,
-                t_end=_named("--t-end", lambda v: v, 0.1 if t_end is None else t_end),
-                dt=1e-4 if dt is None else dt,
+                t_end=te,
+                dt=step,
                 impulse=imp,
                 trajectory=traj,
             )
@@ -198,10 +225,8 @@ def register(app: typer.Typer) -> None:
         d = res.tcp_elastic
         for k, c in enumerate("xyz"):
             table.add_row(c, f"{1e6 * abs(d[k]).max():.4g}", f"{1e6 * d[k, -1]:.4g}")
-        Console().print(table)
-        Console().print(
-            "linearised modes [Hz]: " + ", ".join(f"{f:.1f}" for f in res.linear_freq_hz)
-        )
+        table.print()
+        typer.echo("linearised modes [Hz]: " + ", ".join(f"{f:.1f}" for f in res.linear_freq_hz))
         drift = res.energy_drift_rel
         if drift is not None:
-            Console().print(f"energy drift (relative): {drift:.3g}")
+            typer.echo(f"energy drift (relative): {drift:.3g}")

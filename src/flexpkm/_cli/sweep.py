@@ -234,16 +234,16 @@ def run_cmd(
         str | None,
         typer.Option(
             "--grid",
-            help=r"NAME=FROM:TO:N,... over joints (theta \[deg], q \[m]) or pose coordinates "
-            r"(x, y, z \[m], a, b, c \[deg]); others stay at home.",
+            help="NAME=FROM:TO:N,... over joints (theta [deg], q [m]) or pose coordinates "
+            "(x, y, z [m], a, b, c [deg]); others stay at home.",
         ),
     ] = None,
     poses: Annotated[
         str | None,
-        typer.Option("--poses", help=r"File of poses x,y,z \[m],a,b,c \[deg], one per line."),
+        typer.Option("--poses", help="File of poses x,y,z [m],a,b,c [deg], one per line."),
     ] = None,
     roll: Annotated[
-        str | None, typer.Option("--roll", help=r"Roll angles c \[deg] FROM:TO:N (poses only).")
+        str | None, typer.Option("--roll", help="Roll angles c [deg] FROM:TO:N (poses only).")
     ] = None,
     resume: Annotated[
         bool, typer.Option("--resume", help="Continue the sweep in --out (same sweep).")
@@ -263,7 +263,7 @@ def run_cmd(
     ] = None,
     scheduler_timeout: Annotated[
         float,
-        typer.Option("--scheduler-timeout", help=r"Seconds to wait for the scheduler \[s]."),
+        typer.Option("--scheduler-timeout", help="Seconds to wait for the scheduler [s]."),
     ] = 10.0,
     batch: Annotated[
         int, typer.Option("--batch", help="Points per task, write and resume unit.")
@@ -346,42 +346,26 @@ def run_cmd(
 def _with_progress(
     spec: Any, out: str, engine: Any, resume: bool, overwrite: bool, batch: int
 ) -> Any:
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        ProgressColumn,
-        TextColumn,
-        TimeRemainingColumn,
-    )
-    from rich.text import Text
+    """:func:`run_sweep` with progress on stderr: the points of this run (a resumed run's
+    earlier points are not part of its rate), a bar on a terminal, lines in a log."""
+    from contextlib import ExitStack
 
+    from flexpkm._cli._output import Progress, busy
     from flexpkm.sweep import run_sweep
 
-    class Rate(ProgressColumn):
-        def render(self, task: Any) -> Text:
-            s = task.finished_speed or task.speed
-            return Text("" if s is None else f"{s:.1f} points/s")
-
-    columns = (
-        TextColumn("sweep"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        Rate(),
-        TextColumn("ETA"),
-        TimeRemainingColumn(),
-    )
-    with Progress(*columns, console=Console(stderr=True), transient=False) as bar:
-        task = bar.add_task("sweep", total=spec.n_points)
-        first: list[int] = []
+    with ExitStack() as stack:
+        setup = stack.enter_context(ExitStack())
+        setup.enter_context(busy(f"sweep of {spec.n_points} points: preparing the store"))
+        state: dict[str, Any] = {}
 
         def update(done: int, total: int) -> None:
-            if not first:  # points from an earlier run: not part of this run's rate
-                first.append(done)
-                bar.reset(task, total=total - done)
+            if "bar" not in state:  # the first call: the store is ready
+                setup.close()
+                state["first"] = done
+                state["bar"] = stack.enter_context(Progress("sweep (points)", total - done))
                 return
-            bar.update(task, completed=done - first[0])
+            bar = state["bar"]
+            bar.advance(done - state["first"] - bar.done)
 
         return run_sweep(
             spec,
@@ -402,8 +386,8 @@ def show_cmd(
 ) -> None:
     """Dimensions, status counts and the range of the dynamic stiffness of a sweep."""
     from rich.console import Console
-    from rich.table import Table
 
+    from flexpkm._cli._output import Table
     from flexpkm.sweep import open_sweep, point_dims, sweep_statistics
 
     ds = open_sweep(store)
@@ -435,7 +419,7 @@ def show_cmd(
         t.add_column(col, justify="right")
     for d, v in dims.items():
         t.add_row(d, str(v["size"]), f"{v['min']:.6g}", f"{v['max']:.6g}", v["units"])
-    con.print(t)
+    t.print(con)
     con.print(", ".join(f"{k}: {n}" for k, n in stats["status"].items() if n))
     t = Table(title="over the computed points")
     for col in ("variable", "direction", "min", "median", "max", "units"):
@@ -447,7 +431,7 @@ def show_cmd(
             t.add_row(
                 var, d, f"{s['min']:.4g}", f"{s['median']:.4g}", f"{s['max']:.4g}", per["units"]
             )
-    con.print(t)
+    t.print(con)
 
 
 def _parse_at(text: str | None, ds: Any) -> dict[str, float]:
@@ -484,7 +468,7 @@ def plot_cmd(
     y: Annotated[str | None, typer.Option("--y", help="Dimension along the map's y.")] = None,
     at: Annotated[
         str | None,
-        typer.Option("--at", help=r"Other dimensions' values NAME=V,... (m, deg as --grid)."),
+        typer.Option("--at", help="Other dimensions' values NAME=V,... (m, deg as --grid)."),
     ] = None,
     json_out: JsonOption = False,
 ) -> None:

@@ -47,6 +47,11 @@ def embedded_models() -> list[str]:
     return sorted(p.name[:-5] for p in data.iterdir() if p.name.endswith(".toml"))
 
 
+def _what(label: str) -> str:
+    """``model 'mmt'`` for an embedded model, ``model file 'x.toml'`` for a file."""
+    return f"model {label!r}" if label in embedded_models() else f"model file {label!r}"
+
+
 def _read_source(source: str | Path) -> tuple[str, str]:
     """Return (text, label) for an embedded name or a file path."""
     if isinstance(source, str) and source in embedded_models():
@@ -72,7 +77,7 @@ def load_raw(source: str | Path) -> tuple[dict[str, Any], str]:
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ModelFileError(f"model file {label!r} is not valid TOML: {exc}") from exc
+        raise ModelFileError(f"{_what(label)} is not valid TOML: {exc}") from exc
     return raw, label
 
 
@@ -143,11 +148,11 @@ def _apply(
 def _schema_for(kind: Any, label: str) -> type[BaseModel]:
     if kind is None:
         raise ModelFileError(
-            f"model file {label!r}: missing key 'kind' (expected one of {', '.join(KINDS)})"
+            f"{_what(label)}: missing key 'kind' (expected one of {', '.join(KINDS)})"
         )
     if not isinstance(kind, str) or kind not in KINDS:
         raise ModelFileError(
-            f"model file {label!r}: kind must be one of {', '.join(KINDS)}, got {kind!r}"
+            f"{_what(label)}: kind must be one of {', '.join(KINDS)}, got {kind!r}"
         )
     module, _, cls = KINDS[kind].partition(":")
     schema = getattr(importlib.import_module(module), cls)
@@ -173,8 +178,12 @@ def _format_errors(
             lines.append(f"missing key {loc!r}")
             continue
         got = err.get("input")
+        if err["type"] in ("model_type", "model_attributes_type", "dict_type"):
+            # pydantic says "instance of Beam": the user wrote a value where a table goes
+            lines.append(f"{loc}: expected a table of keys ([{loc}] in the file), got {got!r}")
+            continue
         lines.append(f"{loc}: {msg[0].lower() + msg[1:]}, got {got!r}" if loc else msg)
-    head = f"model file {label!r}: "
+    head = f"{_what(label)}: "
     return head + (
         "; ".join(lines)
         if len(lines) <= 3
@@ -201,7 +210,7 @@ def validate_raw(
     except ValidationError as exc:
         raise ModelFileError(_format_errors(exc, label, set(overridden), what)) from None
     except (ValueError, TypeError) as exc:  # validators raising plain errors
-        raise ModelFileError(f"model file {label!r}: {exc}") from None
+        raise ModelFileError(f"{_what(label)}: {exc}") from None
 
 
 @overload
@@ -340,17 +349,40 @@ def with_overrides(model: M, overrides: Mapping[str, Any]) -> M:
 
 
 def model_to_dict(model: BaseModel) -> dict[str, Any]:
-    """Resolved model as plain JSON-ready data (what ``flexpkm model show --json`` prints)."""
-    data = model.model_dump(mode="json")
+    """Resolved model as plain JSON data (what ``flexpkm model show --json`` prints).
 
-    def clean(x: Any) -> Any:
-        if isinstance(x, float) and math.isinf(x):
-            return "inf" if x > 0 else "-inf"
-        if isinstance(x, dict):
-            return {k: clean(v) for k, v in x.items()}
-        if isinstance(x, list):
-            return [clean(v) for v in x]
-        return x
-
-    out: dict[str, Any] = clean(data)
+    Values are SI (angles in degrees where a key says ``_deg``); an infinite value (e.g.
+    the infinite Gramian horizon) becomes ``None``, as JSON has no infinity -- the keys
+    concerned are listed by :func:`infinite_keys`.
+    """
+    out: dict[str, Any] = _json_clean(model.model_dump(mode="python"))
     return out
+
+
+def _json_clean(x: Any) -> Any:
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {str(k): _json_clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_json_clean(v) for v in x]
+    return x
+
+
+def infinite_keys(model: BaseModel) -> list[str]:
+    """Dotted keys (list entries from 1) of the model's infinite values, e.g.
+    ``["controllability.horizon"]``."""
+    found: list[str] = []
+
+    def walk(prefix: str, x: Any) -> None:
+        if isinstance(x, float) and math.isinf(x):
+            found.append(prefix)
+        elif isinstance(x, dict):
+            for k, v in x.items():
+                walk(f"{prefix}.{k}" if prefix else str(k), v)
+        elif isinstance(x, (list, tuple)):
+            for i, v in enumerate(x, start=1):
+                walk(f"{prefix}.{i}", v)
+
+    walk("", model.model_dump(mode="python"))
+    return found

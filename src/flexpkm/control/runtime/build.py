@@ -147,6 +147,8 @@ class RTBuild:
     compiler : str
         The compiler used.
     flags : tuple of str
+    fs_hz : float
+        The sample rate the sources were emitted for [Hz] (the program's period is 1/fs_hz).
     """
 
     directory: Path
@@ -154,6 +156,7 @@ class RTBuild:
     library: Path | None
     compiler: str
     flags: tuple[str, ...]
+    fs_hz: float
 
 
 def _run(cmd: list[str], cwd: Path) -> None:
@@ -187,7 +190,7 @@ def build_program(
     emit_sources(loop, out)
     exe = out / "flexpkm_rt"
     _run([compiler, *flags, "-o", str(exe), "flexpkm_rt_main.c", "flexpkm_rt.c", "-lm"], out)
-    return RTBuild(out, exe, None, compiler, tuple(flags))
+    return RTBuild(out, exe, None, compiler, tuple(flags), float(loop.fs_hz))
 
 
 def build_library(
@@ -218,4 +221,4 @@ def build_library(
     if ar is not None:
         _run([ar, "rcs", "libflexpkm_rt.a", "flexpkm_rt.o"], out)
         lib = out / "libflexpkm_rt.a"
-    return RTBuild(out, None, lib, compiler, tuple(flags))
+    return RTBuild(out, None, lib, compiler, tuple(flags), float(loop.fs_hz))

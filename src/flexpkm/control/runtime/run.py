@@ -191,8 +191,13 @@ def run_program(
         out.unlink()
     with tempfile.NamedTemporaryFile(dir=directory, suffix=".bin", delete=False) as fh:
         tmp = Path(fh.name)
-    period = 1.0
-    limit = 10.0 + 2.0 * dist.size * period if timeout_s is None else float(timeout_s)
+    # The program releases one sample per period 1/fs (mode "free" runs faster): twice the
+    # run's real duration plus a start-up allowance bounds any healthy run.
+    limit = (
+        10.0 + 2.0 * dist.size / build.fs_hz
+        if timeout_s is None
+        else check_positive("timeout_s", timeout_s)
+    )
     cmd = [
         str(build.program),
         str(inp),

@@ -25,7 +25,13 @@ References
 Thesis ch. 3.1–3.3 (configuration-dependent dynamic stiffness), section 6.2.
 """
 
-from flexpkm.sweep.analyses import DIRECTIONS, PointAnalysis, TCPResponse, Variable
+from flexpkm.sweep.analyses import (
+    DIRECTIONS,
+    ChatterStability,
+    PointAnalysis,
+    TCPResponse,
+    Variable,
+)
 from flexpkm.sweep.engines import Dask, Engine, ProcessPool, Serial
 from flexpkm.sweep.evaluate import (
     PENDING,
@@ -57,6 +63,7 @@ __all__ = [
     "STATUS",
     "Axis",
     "Block",
+    "ChatterStability",
     "Dask",
     "Engine",
     "JointGrid",

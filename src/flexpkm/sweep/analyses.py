@@ -11,6 +11,10 @@ subclass; the sweep engine, the store and the engines need no change.
 :func:`~flexpkm.analysis.dynamic_stiffness.frf_modal`) with the same defaults, so that a
 point of a sweep equals ``flexpkm frf`` for that configuration alone.
 
+:class:`ChatterStability` is the milling stability of each configuration (the minimum
+critical depth of cut over a speed range, :func:`flexpkm.analysis.chatter.configuration_stability`),
+so that a chatter map of the workspace is a sweep like any other: resumable, on any engine.
+
 References
 ----------
 Thesis ch. 3.1, eq. (3.2) (modal superposition of the tool-tip FRF) and the minimum
@@ -30,9 +34,10 @@ from flexpkm._validation import check_int, check_positive
 from flexpkm.errors import InputError
 
 if TYPE_CHECKING:  # pragma: no cover
+    from flexpkm.analysis.chatter import MillingProcess
     from flexpkm.fem.pkm import MachineFrame
 
-__all__ = ["DIRECTIONS", "PointAnalysis", "TCPResponse", "Variable"]
+__all__ = ["DIRECTIONS", "ChatterStability", "PointAnalysis", "TCPResponse", "Variable"]
 
 Array = NDArray[np.float64]
 
@@ -199,4 +204,115 @@ class TCPResponse(PointAnalysis):
             "fmax_hz": self.fmax_hz,
             "n_freq": self.n_freq,
             "point": self.point,
+        }
+
+
+@dataclass(frozen=True)
+class ChatterStability(PointAnalysis):
+    """Milling stability per configuration: the minimum critical depth of cut over ``rpm``.
+
+    Each point is :func:`flexpkm.analysis.chatter.configuration_stability` of the sweep's
+    model at that point's configuration, with these settings (so a point equals that call
+    alone).
+
+    Parameters
+    ----------
+    process : MillingProcess
+        The cut (teeth, cutting coefficients, immersion, direction).
+    rpm : tuple of float
+        Spindle speeds [rev/min], strictly increasing.
+    method : {"zoa", "sdm"}
+        Zero-order approximation or semi-discretisation.
+    n_modes : int
+        FE modes of the tool-tip model (the default of ``configuration_stability``).
+    feed_angle : float
+        Feed direction in the base x-y plane [rad].
+    point : str
+        Tool-tip output point.
+    steps_per_cycle : float
+        Density of the semi-discretisation (``"sdm"`` only).
+
+    Notes
+    -----
+    Variables: ``min_critical_depth`` [m] (the minimum over ``rpm``), ``rpm_of_min``
+    [rev/min], ``zoa_absolute_limit`` [m] (the speed-independent ZOA lower bound) and
+    ``critical_depth`` (rpm) [m], the lobe diagram.
+
+    References
+    ----------
+    Thesis sections 3.1 and 3.3; Altintas and Budak (1995); Insperger and Stépán (2004).
+    """
+
+    process: MillingProcess
+    rpm: tuple[float, ...]
+    method: str = "zoa"
+    n_modes: int = 12  # analysis.chatter.DEFAULT_N_MODES
+    feed_angle: float = 0.0
+    point: str = "tcp"
+    steps_per_cycle: float = 20.0  # analysis.chatter.DEFAULT_STEPS_PER_CYCLE
+
+    def __post_init__(self) -> None:
+        from flexpkm._validation import check_choice, check_real
+        from flexpkm.analysis.chatter import METHODS, MillingProcess
+        from flexpkm.analysis.chatter.zoa import check_rpm
+
+        if not isinstance(self.process, MillingProcess):
+            raise InputError(f"process must be a MillingProcess, got {type(self.process).__name__}")
+        check_rpm(self.rpm)
+        object.__setattr__(self, "rpm", tuple(float(v) for v in self.rpm))
+        object.__setattr__(self, "method", check_choice("method", self.method, METHODS))
+        object.__setattr__(self, "n_modes", check_int("n_modes", self.n_modes, lo=1, hi=2000))
+        object.__setattr__(self, "feed_angle", check_real("feed_angle", self.feed_angle))
+        object.__setattr__(
+            self, "steps_per_cycle", check_positive("steps_per_cycle", self.steps_per_cycle)
+        )
+        if not isinstance(self.point, str) or not self.point:
+            raise InputError(f"point must be an output-point name, got {self.point!r}")
+
+    def variables(self) -> tuple[Variable, ...]:
+        """The four variables (see the class notes)."""
+        return (
+            Variable("min_critical_depth", (), "m", "minimum critical axial depth of cut"),
+            Variable("rpm_of_min", (), "min-1", "spindle speed of the minimum critical depth"),
+            Variable("zoa_absolute_limit", (), "m", "ZOA absolute stability limit"),
+            Variable("critical_depth", ("rpm",), "m", "critical axial depth of cut per speed"),
+        )
+
+    def extra_coordinates(self) -> dict[str, tuple[NDArray[Any], str]]:
+        """``rpm`` (the spindle speeds)."""
+        return {"rpm": (np.asarray(self.rpm, dtype=float), "min-1")}
+
+    def evaluate(self, machine: MachineFrame) -> dict[str, Array]:
+        """:func:`~flexpkm.analysis.chatter.configuration_stability` at the configuration."""
+        from flexpkm.analysis.chatter import configuration_stability
+
+        res = configuration_stability(
+            machine.model,
+            machine.configuration,
+            process=self.process,
+            rpm=np.asarray(self.rpm),
+            method=self.method,
+            n_modes=self.n_modes,
+            feed_angle=self.feed_angle,
+            point=self.point,
+            steps_per_cycle=self.steps_per_cycle,
+        )
+        return {
+            "min_critical_depth": np.array(res.min_critical_depth),
+            "rpm_of_min": np.array(res.rpm_of_min),
+            "zoa_absolute_limit": np.array(res.zoa_absolute_limit),
+            "critical_depth": np.array(res.lobes.critical_depth, dtype=float),
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready description."""
+        return {
+            "name": "chatter_stability",
+            "process": self.process.to_dict(),
+            "rpm": list(self.rpm),
+            "method": self.method,
+            "n_modes": self.n_modes,
+            "feed_angle_rad": self.feed_angle,
+            "point": self.point,
+            "steps_per_cycle": self.steps_per_cycle,
         }

@@ -246,3 +246,45 @@ def test_pkm_link_options_need_the_pkm_link_plant() -> None:
     res = run_cli("control", "--plant", "table51", "--configs", "Home")
     assert res.exit_code == 2
     assert "--configs applies to --plant pkm-link only" in res.stderr
+
+
+def test_a_failed_export_leaves_no_partial_set(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Issue 15 item 6: a failed --export left 1 of 6 files.  The set is written aside and
+    moved only when complete: a failure at the header, after the JSON is written, leaves
+    the directory as it was (here: one earlier file, untouched), and no temporary
+    directory behind."""
+    import flexpkm.control as control
+
+    real = control.export_c_header
+    calls: list[int] = []
+
+    def failing(dctrl, path, **kw):  # type: ignore[no-untyped-def]
+        calls.append(1)
+        if len(calls) == 1:
+            raise OSError(28, "No space left on device")
+        return real(dctrl, path, **kw)
+
+    monkeypatch.setattr(control, "export_c_header", failing)
+    out = tmp_path / "exp"
+    out.mkdir()
+    (out / "keep.txt").write_text("earlier result")
+    res = run_cli(
+        "control", "--plant", "table51", "--scheme", "modified-irc", "--k", "200",
+        "--p", "0", "--delta", "-0.25", "--shift-gain", "0.2", "--n-check", "5",
+        "--export", str(out),
+    )  # fmt: skip
+    assert res.exit_code == 2, (res.stdout, res.stderr)
+    assert "--export" in res.stderr and "No space left" in res.stderr
+    assert len(calls) == 1
+    assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
+    monkeypatch.setattr(control, "export_c_header", real)
+    ok = run_cli(
+        "control", "--plant", "table51", "--scheme", "modified-irc", "--k", "200",
+        "--p", "0", "--delta", "-0.25", "--shift-gain", "0.2", "--n-check", "5",
+        "--export", str(out),
+    )  # fmt: skip
+    assert ok.exit_code == 0, ok.stderr
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["keep.txt", "modified_irc.h", "modified_irc.json"]

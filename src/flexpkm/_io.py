@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -37,6 +38,26 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     finally:
         if tmp_path.exists():
             tmp_path.unlink()
+
+
+@contextmanager
+def atomic_file_set(directory: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary directory inside ``directory``; on success move its files there.
+
+    A set of files (a controller's JSON and C header per scheme, ...) is written into the
+    temporary directory first; only when the whole set is written are its files moved
+    (each by an atomic rename) into ``directory``.  A failure while writing leaves
+    ``directory`` as it was: no partial set, no stray temporary files.
+    """
+    target = Path(directory)
+    target.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=".flexpkm-set-", dir=target))
+    try:
+        yield tmp
+        for f in sorted(tmp.iterdir()):
+            os.replace(f, target / f.name)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def write_text(path: str | os.PathLike[str], text: str) -> Path:

@@ -457,13 +457,16 @@ def register(app: typer.Typer) -> None:
                 (d.controller.scheme, d.evaluation.stable_for_all_plants) for d in study.designs
             ]
         if out_dir is not None:
-            for name_s, dctrl in discretes:
-                name = name_s.replace("-", "_")
-                try:
-                    export_json(dctrl, out_dir / f"{name}.json")
-                    export_c_header(dctrl, out_dir / f"{name}.h", name=name)
-                except OSError as exc:
-                    raise InputError(f"--export: cannot write to {str(export)!r}: {exc}") from None
+            from flexpkm._io import atomic_file_set
+
+            try:  # the whole set or nothing: written aside, then moved into --export
+                with atomic_file_set(out_dir) as tmp:
+                    for name_s, dctrl in discretes:
+                        name = name_s.replace("-", "_")
+                        export_json(dctrl, tmp / f"{name}.json")
+                        export_c_header(dctrl, tmp / f"{name}.h", name=name)
+            except OSError as exc:
+                raise InputError(f"--export: cannot write to {str(export)!r}: {exc}") from None
         if plot is not None:
             if study is None:
                 raise InputError("--plot draws the tuned comparison: omit --k, --p, --delta")

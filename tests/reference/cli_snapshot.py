@@ -76,6 +76,15 @@ COMMANDS: dict[str, list[str]] = {
         "1",
     ],
     "control_all_4k": ["control", "--scheme", "all", "--fs-hz", "4000"],
+    "redundancy_roll_prototype3": [
+        "redundancy",
+        "roll",
+        "--model",
+        "prototype3",
+        "--pose",
+        "0.01,0,0.30,0,0,0",
+    ],
+    "lobes_milling_1dof": ["lobes", "--milling", "milling_1dof", "--rpm", "5000:25000:200"],
     "control_pkm_link": [
         "control",
         "--plant",

@@ -288,3 +288,19 @@ def test_a_failed_export_leaves_no_partial_set(
     assert ok.exit_code == 0, ok.stderr
     names = sorted(p.name for p in out.iterdir())
     assert names == ["keep.txt", "modified_irc.h", "modified_irc.json"]
+
+
+def test_pkm_link_table_lists_the_modes_of_every_configuration() -> None:
+    """Issue 13 item 5 without --json: the per-configuration open- and closed-loop mode
+    tables are printed too (they were only in the JSON), with the JSON's numbers."""
+    res = run_cli("control", "--plant", "pkm-link")
+    assert res.exit_code == 0, res.stderr
+    js = run_cli("control", "--plant", "pkm-link", "--json")
+    tables = json.loads(js.stdout)["pkm_link"]["mode_tables"]
+    assert "PKM-link modes per configuration, sampled loop at --fs-hz" in res.stdout
+    for rows in tables.values():
+        for r in rows:
+            assert r["configuration"] in res.stdout
+            for m in r["modes"]:
+                assert f"{m['closed_loop']['freq_hz']:.1f}" in res.stdout
+                assert f"{m['attenuation_db']:.2f}" in res.stdout

@@ -557,10 +557,43 @@ def _print_tables(result: dict[str, Any]) -> None:
                 f"{d['physical_sensitivity']['sampled']['S']['peak_db']:.1f}",
             )
         table.print(console)
+    for key, rows in result.get("pkm_link", {}).get("mode_tables", {}).items():
+        _print_mode_table(console, key, rows)
     for f in result.get("findings", []):
         console.print(f"- {f}")
     for f in result.get("pkm_link", {}).get("findings", []):
         console.print(f"- {f}")
+
+
+def _print_mode_table(console: Any, key: str, rows: list[dict[str, Any]]) -> None:
+    """The open- and closed-loop modes of every configuration (issue 13 item 5)."""
+    from flexpkm._cli._output import Table
+
+    where = {"at_fs": "at --fs-hz", "at_rate": "at the lowest rate that works"}.get(key, key)
+    table = Table(title=f"PKM-link modes per configuration, sampled loop {where}")
+    for col in (
+        "configuration",
+        "mode",
+        "open-loop f [Hz]",
+        "open-loop zeta",
+        "closed-loop f [Hz]",
+        "closed-loop zeta",
+        "attenuation sampled [dB] (continuous)",
+    ):
+        table.add_column(col)
+    for r in rows:
+        for m in r["modes"]:
+            ol, cl = m["open_loop"], m["closed_loop"]
+            table.add_row(
+                r["configuration"],
+                f"{m['mode']} ({m['name']})",
+                f"{ol['freq_hz']:.1f}",
+                f"{ol['zeta']:.4f}",
+                f"{cl['freq_hz']:.1f}",
+                f"{cl['zeta']:.4f}",
+                f"{m['attenuation_db']:.2f} ({m['continuous_attenuation_db']:.2f})",
+            )
+    table.print(console)
 
 
 def _run_mimo(mdl: Any, loop: Any, opts: Any, json_out: bool) -> None:

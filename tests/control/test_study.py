@@ -120,3 +120,19 @@ def test_qft_panel_ties_template_bound_and_loop_by_colour(cmp) -> None:  # type:
     seg = np.diff(ph)
     assert np.all(np.abs(seg[np.isfinite(seg)]) <= 180.0)
     assert np.nanmin(ph) > -360.0 and np.nanmax(ph) <= 0.0
+
+
+def test_qft_t_peak_is_located_not_read_off_the_grid() -> None:
+    """The QFT-loop |T| peak is refined between grid points: never below a 40 000-point
+    evaluation of the same loop and within 0.01 dB of it (issue 10: peaks read on a
+    600-point grid were off by up to 0.33 dB)."""
+    from flexpkm.control.irc import IRCController
+    from flexpkm.control.study import qft_view
+
+    fam = smartlink_tip_mass_set(SMART).design_template()
+    c = IRCController("standard-irc", k=238.7, p=0.0, delta=-0.2611)
+    view = qft_view(c, fam, 1)
+    w = np.geomspace(float(fam.omega.min()) * 0.3, 2 * np.pi * 1000.0, 40_000)
+    lq = c.loop_frf(fam, w)
+    dense = 20 * np.log10(np.abs(lq / (1 + lq)).max())
+    assert dense - 1e-9 <= view.T_peak_db <= dense + 0.01

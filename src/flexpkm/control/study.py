@@ -41,7 +41,12 @@ from flexpkm.control.robust import (
     lowest_sample_rate,
     tune_robust,
 )
-from flexpkm.control.sampled import SampledLoop, closed_loop_spectral_radius, sample_plants
+from flexpkm.control.sampled import (
+    SampledLoop,
+    closed_loop_spectral_radius,
+    refine_extrema,
+    sample_plants,
+)
 from flexpkm.control.sets import PlantSet
 from flexpkm.errors import InputError
 from flexpkm.systems import ModalFamily
@@ -121,7 +126,9 @@ class QFTView:
     rs_bounds, dist_bounds : QFTBounds
     nominal_loop : ndarray, shape (n_qft_freq,)
     T_peak_db : float
-        ``max |L_qft/(1 + L_qft)|`` over the template's plants and frequencies [dB].
+        ``max |L_qft/(1 + L_qft)|`` over the template's plants and frequencies [dB]
+        (each grid maximum refined by golden section,
+        :func:`~flexpkm.control.sampled.refine_extrema`).
     mu, delta_d : float
     """
 
@@ -172,7 +179,16 @@ def qft_view(
     delta_d = float(np.max(np.abs(family.frf(family.omega[:, target_mode - 1].ravel())))) / 10
     w = np.geomspace(float(family.omega.min()) * 0.3, 2 * np.pi * fmax_hz, 600)
     L = controller.loop_frf(family, w)
-    T_peak = float(20 * np.log10(np.max(np.abs(L / (1 + L)))))
+
+    def t_abs(rows: NDArray[np.int_], om: NDArray[np.float64]) -> NDArray[np.float64]:
+        lq = controller.loop_frf(family, om.ravel()).reshape(family.n_plants, *om.shape)
+        lr = lq[rows, np.arange(rows.size)]
+        return np.asarray(np.abs(lr / (1 + lr)), dtype=float)
+
+    # every grid maximum of each plant's |T_qft| refined between its neighbours (a peak
+    # read off the grid would understate a shifted closed-loop resonance)
+    t_max, _ = refine_extrema(t_abs, np.broadcast_to(w, L.shape), np.abs(L / (1 + L)))
+    T_peak = float(20 * np.log10(np.max(t_max)))
     return QFTView(
         template=tpl,
         rs_bounds=robust_stability_bounds(tpl, m),

@@ -83,6 +83,28 @@ def test_dataset_layout_units_and_provenance(tmp_path: Path) -> None:
             np.testing.assert_array_equal(ds[k].values[idx], v)
 
 
+def test_plain_xarray_reads_the_coordinates_intact(tmp_path: Path) -> None:
+    """``xr.open_zarr`` with its defaults (CF masking on) reads a 0 coordinate as 0.
+
+    Zarr's default fill value is 0: a coordinate array stored with it opens as NaN where
+    the value is 0 (theta1 = 0 here, mode 0), so a user's ``ds.sel(theta1=0)`` would fail.
+    """
+    import xarray as xr
+
+    spec = small_spec(2, 3)  # theta1 = -10, 0, 10 deg
+    out = tmp_path / "s.zarr"
+    run_sweep(spec, out, engine=Serial())
+    ds = xr.open_zarr(str(out))
+    np.testing.assert_array_equal(ds["theta1"].values, np.deg2rad([-10.0, 0.0, 10.0]))
+    np.testing.assert_array_equal(ds["mode"].values, np.arange(8))
+    assert list(ds["direction"].values) == ["x", "y", "z"]
+    ref = open_sweep(out)
+    np.testing.assert_array_equal(
+        ds["min_dynamic_stiffness"].sel(theta1=0.0).values,
+        ref["min_dynamic_stiffness"].sel(theta1=0.0).values,
+    )
+
+
 def test_existing_result_is_never_overwritten_unless_asked(tmp_path: Path) -> None:
     out = tmp_path / "s.zarr"
     run_sweep(small_spec(2, 2), out, engine=Serial())

@@ -208,9 +208,9 @@ def _write_store(spec: SweepSpec, path: Path, chunks: tuple[int, ...]) -> None:
     dims = spec.dims
     for name, (values, units) in {**spec.coordinates(), **_extra_coordinates(spec)}.items():
         v = np.asarray(values)
-        kw: dict[str, Any] = {"dtype": v.dtype}
-        if v.dtype.kind == "U":
-            kw["fill_value"] = ""
+        # no fill value: Zarr's default (0) would be read back by xarray as a _FillValue,
+        # so a roll of 0 deg or mode 0 would open as NaN with plain ``xr.open_zarr``
+        kw: dict[str, Any] = {"dtype": v.dtype, "fill_value": "" if v.dtype.kind == "U" else None}
         a = array(name, v, (name,), v.shape, v.shape, **kw)
         if units:
             a.attrs["units"] = units

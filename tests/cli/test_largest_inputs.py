@@ -59,6 +59,8 @@ CASES: list[tuple[str, str, str]] = [
     ("redundancy path", "redundancy path --path {tmp}/path.csv --roll -90:90:100000", "refused"),
     ("redundancy surrogate", "redundancy surrogate --n 100000 --modes 500", "refused"),
     ("redundancy surrogate", "redundancy surrogate --n 8000 --modes 500", "progress"),
+    ("sweep path", "sweep path --path {tmp}/path.csv --roll -90:90:100000", "refused"),
+    ("sweep surrogate", "sweep surrogate --n 100000 --modes 500", "refused"),
     ("redundancy architectures", "redundancy architectures --modes 500 --fmax-hz 1e5", "ran"),
     ("redundancy fidelity", "redundancy fidelity --modes 500 --fmax-hz 1e5", "ran"),
     ("lobes", "lobes --milling milling_1dof --rpm 1000:100000:20000 --method zoa", "ran"),

@@ -20,6 +20,12 @@ SKIP = {
     "flexpkm report": "the full report takes minutes; tests/report builds it quick",
     "flexpkm sweep show/plot": "names two commands; tests/sweep runs both",
     "flexpkm model show NAME|FILE --json": "a usage pattern, not a command",
+    "flexpkm sweep surrogate --from-sweep xy.zarr --out em.npz": (
+        "reads the store of the sweep example; tests/sweep/test_training.py runs it"
+    ),
+    "flexpkm sweep path --path tool.csv --surrogate em.npz": (
+        "reads the emulator above and a tool path; tests/cli/test_redundancy.py runs path"
+    ),
 }
 
 

@@ -90,7 +90,18 @@ SAMPLES: dict[str, list[list[str]]] = {
         ],
     ],
     "redundancy surrogate": [
-        ["redundancy", "surrogate", "--n", "8", "--modes", "6", "--out", "{tmp}/em2.npz"]
+        ["redundancy", "surrogate", "--n", "8", "--modes", "6", "--out", "{tmp}/em2.npz"],
+        ["redundancy", "surrogate", "--from-sweep", "{tmp}/s.zarr"],
+    ],
+    "sweep path": [
+        [
+            "sweep", "path", "--path", "{tmp}/path.csv", "--roll", "-10:10:3",
+            "--modes", "6", "--surrogate", "{tmp}/em.npz",
+        ],
+    ],
+    "sweep surrogate": [
+        ["sweep", "surrogate", "--from-sweep", "{tmp}/s.zarr"],
+        ["sweep", "surrogate", "--n", "8", "--modes", "6"],
     ],
     "redundancy architectures": [
         ["redundancy", "architectures", "--models", "arch_3pprs,arch_eclipse", "--modes", "6"]

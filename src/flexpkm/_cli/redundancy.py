@@ -324,8 +324,18 @@ def path_command(
 
 
 def surrogate_command(
-    model: ModelOption = "prototype3",
-    n: Annotated[int, typer.Option("--n", help="FE evaluations (feasible poses).")] = 200,
+    model: ModelOption = None,
+    n: Annotated[
+        int | None, typer.Option("--n", help="FE evaluations (feasible poses) [default: 200].")
+    ] = None,
+    from_sweep: Annotated[
+        str | None,
+        typer.Option(
+            "--from-sweep",
+            help="Train on the feasible points of a 'sweep run' store (DIR.zarr) instead of "
+            "new FE evaluations; its model, modes and band are the sweep's.",
+        ),
+    ] = None,
     test_fraction: Annotated[
         float,
         typer.Option(
@@ -334,8 +344,12 @@ def surrogate_command(
         ),
     ] = 0.25,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the sampling and split.")] = 0,
-    modes: ModesOption = 20,
-    fmax_hz: FmaxOption = 1000.0,
+    modes: Annotated[
+        int | None, typer.Option("--modes", help="Modes in the superposition [default: 20].")
+    ] = None,
+    fmax_hz: Annotated[
+        float | None, typer.Option("--fmax-hz", help="Top of the band [Hz] [default: 1000].")
+    ] = None,
     directions: DirectionsOption = "xyz",
     out: Annotated[str | None, typer.Option("--out", help="Keep the emulator (.npz).")] = None,
     set_: SetOption = None,
@@ -344,39 +358,69 @@ def surrogate_command(
     """Train the stiffness emulator on FE evaluations; report its held-out error.
 
     Thesis section 6.2 (an emulator of the FE dynamic stiffness for on-line optimisation).
+    With --from-sweep the FE evaluations are a sweep's (no new FE run).
     Needs scikit-learn: pip install 'flexpkm[ml]'.
     """
-    from flexpkm._validation import check_int
-    from flexpkm.analysis.emulator import sample_training_set, train_emulator
+    from flexpkm._validation import check_int, check_real
+    from flexpkm.analysis.emulator import TrainingSet, sample_training_set, train_emulator
 
-    mdl = _model(model, set_)
-    count = check_int("--n", n, lo=4, hi=100_000)
-    nm = check_int("--modes", modes, lo=1, hi=500)
     dirs = _directions(directions)
-    from flexpkm._validation import check_real
-
     frac = check_real("--test-fraction", test_fraction, lo=0.0, hi=1.0, hi_open=True)
+    data: TrainingSet | None = None
+    if from_sweep is not None:
+        from flexpkm.sweep.training import training_set_from_sweep
+
+        given = [
+            opt
+            for opt, v in (("--n", n), ("--modes", modes), ("--fmax-hz", fmax_hz), ("--set", set_))
+            if v
+        ]
+        if given:
+            raise InputError(
+                f"{', '.join(given)}: not used with --from-sweep (the sweep's points, modes and "
+                "band are the data)"
+            )
+        # the Gaussian process's limit, checked before the sweep's results are read
+        data = training_set_from_sweep(
+            from_sweep, max_points=math.floor(MAX_GP_TRAIN / (1.0 - frac)) + 1
+        )
+        if model is not None and _model(model, None).name != data.model:
+            raise InputError(f"--model {model!r}: the sweep {from_sweep!r} is of {data.model!r}")
+        count = data.n
+    else:
+        count = check_int("--n", 200 if n is None else n, lo=4, hi=100_000)
     n_train = count - round(count * frac)
     if n_train > MAX_GP_TRAIN:
         raise InputError(
-            f"--n: {count} points leave {n_train} for training; the Gaussian process holds "
-            f"~3 n^2 doubles ({3 * 8 * n_train**2 / 2**30:.1f} GiB), at most {MAX_GP_TRAIN} "
-            "training points"
+            f"{'--from-sweep' if data is not None else '--n'}: {count} points leave {n_train} "
+            f"for training; the Gaussian process holds ~3 n^2 doubles "
+            f"({3 * 8 * n_train**2 / 2**30:.1f} GiB), at most {MAX_GP_TRAIN} training points"
         )
-    check_run_time("--n", count, f"{count} poses")
-    with busy(f"{count} FE evaluations and the fit"):
-        data = sample_training_set(mdl, count, seed=seed, band=_band(fmax_hz), n_modes=nm)
-        em = train_emulator(data, test_fraction=test_fraction, seed=seed, directions=dirs)
+    if data is None:
+        mdl = _model("prototype3" if model is None else model, set_)
+        nm = check_int("--modes", 20 if modes is None else modes, lo=1, hi=500)
+        band = _band(1000.0 if fmax_hz is None else fmax_hz)
+        check_run_time("--n", count, f"{count} poses")
+        with busy(f"{count} FE evaluations and the fit"):
+            data = sample_training_set(mdl, count, seed=seed, band=band, n_modes=nm)
+            em = train_emulator(data, test_fraction=test_fraction, seed=seed, directions=dirs)
+    else:
+        with busy(f"the fit on {count} sweep points"):
+            em = train_emulator(data, test_fraction=test_fraction, seed=seed, directions=dirs)
     if out is not None:
         em.save(out)
     if json_out:
-        print_json({**em.to_dict(), "out": out})
+        print_json({**em.to_dict(), "from_sweep": from_sweep, "out": out})
         return
     d = em.to_dict()
     err = d["held_out_error"]
-    typer.echo(
-        f"{em.name}: {d['n_train']} training points, {d['fe_time_per_point_s']:.3f} s per FE point"
+    per_point = d["fe_time_per_point_s"]
+    source = (
+        f"from the sweep {from_sweep}"
+        if from_sweep is not None or not math.isfinite(per_point)
+        else f"{per_point:.3f} s per FE point"
     )
+    typer.echo(f"{em.name}: {d['n_train']} training points, {source}")
     if err is not None:
         o = err["objective_rel_error"]
         typer.echo(

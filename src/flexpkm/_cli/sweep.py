@@ -46,7 +46,12 @@ MAX_RANGE = 1_000_000
 
 
 def register(app: typer.Typer) -> None:
-    """Add the ``sweep`` command group to ``app``."""
+    """Add the ``sweep`` command group to ``app``; its ``path`` and ``surrogate`` are those
+    of ``flexpkm redundancy`` (the emulator trains on a sweep with ``--from-sweep``)."""
+    from flexpkm._cli.redundancy import add_commands
+
+    if not any(c.name == "path" for c in sweep_app.registered_commands):
+        add_commands(sweep_app, ("path", "surrogate"))
     app.add_typer(sweep_app, name="sweep")
 
 

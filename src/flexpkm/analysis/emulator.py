@@ -53,10 +53,12 @@ Array = NDArray[np.float64]
 
 __all__ = [
     "DEFAULT_HALF_RANGES",
+    "N_MODES_EMULATED",
     "EmulatorError",
     "StiffnessEmulator",
     "TrainingSet",
     "load_emulator",
+    "nearest_mode",
     "sample_training_set",
     "train_emulator",
 ]
@@ -229,14 +231,31 @@ def sample_training_set(
         k_min=readonly(np.array(K)),
         peak_hz=readonly(np.array(F)),
         modes_hz=readonly(np.array(M)),
-        peak_mode=readonly(_nearest_mode(np.array(F), np.array(M))),
+        peak_mode=readonly(nearest_mode(np.array(F), np.array(M))),
         band=(float(band[0]), float(band[1])),
         seconds=time.perf_counter() - t0,
     )
 
 
-def _nearest_mode(peak_hz: Array, modes_hz: Array) -> NDArray[np.int64]:
-    """Per row and direction, the index of the natural frequency nearest the peak."""
+def nearest_mode(peak_hz: Array, modes_hz: Array) -> NDArray[np.int64]:
+    """Per row and direction, the index of the natural frequency nearest the peak.
+
+    Parameters
+    ----------
+    peak_hz : (n, 3) array
+        Frequency of each direction's compliance peak [Hz].
+    modes_hz : (n, n_f) array
+        Natural frequencies [Hz].
+
+    Returns
+    -------
+    (n, 3) int array
+        Column of ``modes_hz`` nearest each peak (the mode that carries it).
+
+    References
+    ----------
+    Thesis section 6.2 (the dominant frequency of the emulator).
+    """
     out: NDArray[np.int64] = np.argmin(
         np.abs(modes_hz[:, None, :] - peak_hz[:, :, None]), axis=2
     ).astype(np.int64)
@@ -453,7 +472,10 @@ class StiffnessEmulator:
             "model": self.data.model,
             "n_train": int(self.train_index.size),
             "n_data": self.data.n,
-            "fe_time_per_point_s": self.data.seconds / max(self.data.n, 1),
+            # None when the data came from a sweep (its FE time is not kept per point)
+            "fe_time_per_point_s": self.data.seconds / max(self.data.n, 1)
+            if math.isfinite(self.data.seconds)
+            else None,
             "directions": list(self.directions),
             "kernel_k": self.gp_k.kernel,
             "kernel_modes": self.gp_m.kernel,
@@ -632,7 +654,7 @@ def load_emulator(path: str | os.PathLike[str]) -> StiffnessEmulator:
         k_min=readonly(arrays["k_min"]),
         peak_hz=readonly(arrays["peak_hz"]),
         modes_hz=readonly(arrays["modes_hz"]),
-        peak_mode=readonly(_nearest_mode(arrays["peak_hz"], arrays["modes_hz"])),
+        peak_mode=readonly(nearest_mode(arrays["peak_hz"], arrays["modes_hz"])),
         band=(float(meta["band"][0]), float(meta["band"][1])),
         seconds=float(meta["seconds"]),
     )

@@ -8,7 +8,8 @@ with a per-configuration analysis (:class:`TCPResponse`: modes and tool-tip FRF 
 engine (:class:`Serial`, :class:`ProcessPool` — the default — or :class:`Dask`); a killed
 run resumes with ``resume=True`` and recomputes nothing that finished.  Infeasible points
 get a status code (:data:`STATUS`) and never abort the sweep.  :func:`open_sweep` reads the
-results as an :class:`xarray.Dataset`; :func:`workspace_map` cuts 2-D maps of them.
+results as an :class:`xarray.Dataset`; :func:`workspace_map` cuts 2-D maps of them;
+:func:`training_set_from_sweep` makes them the stiffness emulator's training data.
 
 Example
 -------
@@ -54,6 +55,7 @@ from flexpkm.sweep.spec import (
     SweepSpec,
 )
 from flexpkm.sweep.store import SweepStore, chunk_shape, create_store, open_store, open_sweep
+from flexpkm.sweep.training import training_set_from_sweep
 
 __all__ = [
     "DIRECTIONS",
@@ -90,5 +92,6 @@ __all__ = [
     "run_sweep",
     "summarize_status",
     "sweep_statistics",
+    "training_set_from_sweep",
     "workspace_map",
 ]

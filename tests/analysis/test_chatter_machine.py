@@ -34,6 +34,7 @@ from flexpkm.analysis.chatter import (
     configuration_stability,
     cutting_axes,
     process_from_model,
+    refine_lobe_minimum,
     residual_share,
     rotation_about_z,
     sdm_lobes,
@@ -184,7 +185,13 @@ def test_configuration_stability_is_the_chain_of_library_steps(aa) -> None:
     axes = cutting_axes(mf.configuration.state.pose)
     lobes = zoa_lobes(tool_tip_system_from_fe(modal, residual=True, axes=axes), CUT, RPM)
     np.testing.assert_allclose(res.lobes.critical_depth, lobes.critical_depth, rtol=1e-12)
+    # the minimum is the chain's lobes' minimum located between the speeds
+    lobes = refine_lobe_minimum(
+        tool_tip_system_from_fe(modal, residual=True, axes=axes), CUT, lobes
+    )
     assert res.min_critical_depth == pytest.approx(lobes.min_critical_depth, rel=1e-12)
+    assert res.rpm_of_min == pytest.approx(lobes.rpm_of_min, rel=1e-12)
+    assert res.min_critical_depth <= float(np.min(res.lobes.critical_depth))
     assert res.zoa_absolute_limit <= res.min_critical_depth * (1 + 1e-9)
     d = res.to_dict()
     assert d["configuration"]["name"] == "AA" and d["residual_compliance"] is True

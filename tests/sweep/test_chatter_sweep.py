@@ -44,7 +44,9 @@ def test_a_point_equals_the_single_configuration(analysis: ChatterStability) -> 
     assert res.values["min_critical_depth"] == alone.min_critical_depth
     assert res.values["rpm_of_min"] == alone.rpm_of_min
     np.testing.assert_array_equal(res.values["critical_depth"], alone.lobes.critical_depth)
-    assert alone.min_critical_depth == alone.lobes.critical_depth.min()
+    # located between the speeds: at or below the lowest speed's depth
+    assert alone.min_critical_depth == alone.lobes.min_critical_depth
+    assert alone.min_critical_depth <= alone.lobes.critical_depth.min()
 
 
 def test_a_stored_map_flags_the_unreachable(tmp_path: Path, analysis: ChatterStability) -> None:

@@ -175,7 +175,9 @@ def _lobes_in_chunks(
     steps: int | None,
     depth_max: float | None,
 ) -> StabilityLobes:
-    """:func:`stability_lobes` over ``speeds`` in chunks, with progress on stderr.
+    """:func:`stability_lobes` over ``speeds`` in chunks, with progress on stderr, then
+    its minimum located between the speeds (:func:`refine_lobe_minimum`, on the joined
+    diagram, so that a lobe bottom at a chunk boundary is found as well).
 
     Each speed's critical depth is found on its own, so the chunks join exactly.
     """
@@ -184,7 +186,7 @@ def _lobes_in_chunks(
     import numpy as np
 
     from flexpkm._validation import readonly
-    from flexpkm.analysis.chatter import stability_lobes
+    from flexpkm.analysis.chatter import refine_lobe_minimum, stability_lobes
 
     size = speed_chunk(method, int(getattr(dynamics, "n_modes", 1)))
     parts = []
@@ -199,16 +201,15 @@ def _lobes_in_chunks(
                     method=method,
                     steps=steps,
                     depth_max=None if depth_max is None else depth_max * 1e-3,
+                    refine_min=False,
                 )
             )
             bar.advance(len(chunk))
-    if len(parts) == 1:
-        return parts[0]
 
     def cat(name: str) -> Any:
         return readonly(np.concatenate([getattr(p, name) for p in parts]))
 
-    return dataclasses.replace(
+    joined = dataclasses.replace(
         parts[0],
         rpm=cat("rpm"),
         critical_depth=cat("critical_depth"),
@@ -217,6 +218,8 @@ def _lobes_in_chunks(
         multiplier=cat("multiplier"),
         steps=None if parts[0].steps is None else cat("steps"),
     )
+    with busy("locating the lowest critical depth between the speeds"):
+        return refine_lobe_minimum(dynamics, process, joined, steps=steps)
 
 
 def _pose_of(head: dict[str, Any]) -> list[float] | None:

@@ -36,7 +36,7 @@ from flexpkm.analysis.chatter._dynamics import (
     check_tool_tip_system,
     tool_tip_system,
 )
-from flexpkm.analysis.chatter._lobes import METHODS, stability_lobes
+from flexpkm.analysis.chatter._lobes import METHODS, refine_lobe_minimum, stability_lobes
 from flexpkm.analysis.chatter._machine import (
     check_axes,
     residual_share,
@@ -106,6 +106,7 @@ __all__ = [
     "monodromy_matrix",
     "process_from_model",
     "receptance_fit_error",
+    "refine_lobe_minimum",
     "residual_share",
     "rotation_about_z",
     "sdm_lobes",

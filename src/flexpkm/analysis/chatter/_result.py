@@ -57,6 +57,11 @@ class StabilityLobes:
         pass in the cut); None for the zero-order method.
     depth_max : float or None
         Largest depth scanned by the semi-discretisation [m].
+    refined_minimum : (depth [m], rpm [rev/min], kind) or None
+        The lowest critical depth between the speeds, located by a bounded Brent search
+        about every local minimum of ``critical_depth`` (each lobe bottom) with the same
+        method (:func:`~flexpkm.analysis.chatter.refine_lobe_minimum`); None when not
+        refined.  :attr:`min_critical_depth` is then the smaller of it and the grid's.
 
     References
     ----------
@@ -72,6 +77,7 @@ class StabilityLobes:
     process: MillingProcess
     steps: NDArray[np.int64] | None = None
     depth_max: float | None = None
+    refined_minimum: tuple[float, float, str] | None = None
 
     def __post_init__(self) -> None:
         if self.steps is not None:
@@ -86,15 +92,28 @@ class StabilityLobes:
         """Spindle speeds [rad/s]."""
         return readonly(self.rpm * (2.0 * math.pi / 60.0))
 
+    def _minimum(self) -> tuple[float, float, str]:
+        """(depth [m], rpm, kind) of the lowest point: the grid's, or the refined one."""
+        i = int(np.argmin(self.critical_depth))
+        grid = (float(self.critical_depth[i]), float(self.rpm[i]), self.kind[i])
+        ref = self.refined_minimum
+        return ref if ref is not None and ref[0] < grid[0] else grid
+
     @property
     def min_critical_depth(self) -> float:
-        """Smallest critical depth over the speeds analysed [m] (``inf`` if none)."""
-        return float(np.min(self.critical_depth)) if self.critical_depth.size else math.inf
+        """Smallest critical depth over the speed range [m] (``inf`` if none): between the
+        speeds when :attr:`refined_minimum` is set, else over the speeds analysed."""
+        return self._minimum()[0] if self.critical_depth.size else math.inf
 
     @property
     def rpm_of_min(self) -> float:
         """Spindle speed of :attr:`min_critical_depth` [rev/min]."""
-        return float(self.rpm[int(np.argmin(self.critical_depth))])
+        return self._minimum()[1]
+
+    @property
+    def kind_of_min(self) -> str:
+        """How stability is lost at :attr:`min_critical_depth` (see :attr:`kind`)."""
+        return self._minimum()[2]
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready data (what ``flexpkm lobes --json`` prints); ``inf`` depths as null."""
@@ -105,6 +124,7 @@ class StabilityLobes:
             "critical_depth_m": [_finite_or_none(v) for v in self.critical_depth],
             "min_critical_depth_m": _finite_or_none(self.min_critical_depth),
             "min_depth_at_rpm": self.rpm_of_min if self.critical_depth.size else None,
+            "min_refined_between_speeds": self.refined_minimum is not None,
             "kind": list(self.kind),
             "chatter_frequency_hz": [
                 _finite_or_none(v) for v in self.chatter_frequency / (2 * math.pi)
@@ -241,7 +261,8 @@ class ConfigurationStability:
     method : str
         ``"zoa"`` or ``"sdm"``.
     min_critical_depth : float
-        Smallest critical axial depth over the speeds analysed [m] (``inf`` if stable).
+        Smallest critical axial depth over the speed range [m] (``inf`` if stable),
+        located between the speeds analysed (:func:`refine_lobe_minimum`).
     rpm_of_min : float
         Spindle speed of that minimum [rev/min].
     kind_of_min : str

@@ -224,13 +224,12 @@ def configuration_stability(
     kwargs: dict[str, Any] = {} if meth == "zoa" else {"steps_per_cycle": steps_per_cycle}
     lobes = stability_lobes(system, proc, n, method=meth, **kwargs)
     limit = zoa_absolute_limit(system, proc)
-    i = int(np.argmin(lobes.critical_depth))
     return ConfigurationStability(
         configuration=cfg,
         method=meth,
-        min_critical_depth=lobes.min_critical_depth,
-        rpm_of_min=float(lobes.rpm[i]),
-        kind_of_min=lobes.kind[i],
+        min_critical_depth=lobes.min_critical_depth,  # located between the speeds
+        rpm_of_min=lobes.rpm_of_min,
+        kind_of_min=lobes.kind_of_min,
         zoa_absolute_limit=limit.depth,
         modes_hz=readonly(np.array(modal.freq_hz)),
         residual=residual,

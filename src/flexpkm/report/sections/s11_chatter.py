@@ -133,12 +133,11 @@ def build(ctx: ReportContext) -> Section:
         cutting_axes,
         milling_from_model,
         process_from_model,
-        sdm_lobes,
+        stability_lobes,
         stability_map,
         stability_roll_study,
         tool_tip_system_from_fe,
         zoa_absolute_limit,
-        zoa_lobes,
     )
     from flexpkm.analysis.modal import modal_analysis
     from flexpkm.fem import assemble
@@ -160,19 +159,19 @@ def build(ctx: ReportContext) -> Section:
             "milling_1dof", [f"cutting.radial_immersion={immersion}"], kind="milling"
         )
         process, system = milling_from_model(model)
-        b_zoa = zoa_lobes(system, process, bench_rpm)
-        b_sdm = sdm_lobes(system, process, bench_rpm)
+        # minima located between the speeds (refine_lobe_minimum), not read off the grid
+        b_zoa = stability_lobes(system, process, bench_rpm, method="zoa")
+        b_sdm = stability_lobes(system, process, bench_rpm, method="sdm")
         b_sdm.plot(ax, label="SDM", color="C0")
         b_zoa.plot(ax, label="ZOA", color="C1", shade=False)
         ax.set_title(f"1-DOF benchmark, a/D = {immersion:g}")
         lim = zoa_absolute_limit(system, process).depth
         limits[immersion] = (altintas_budak_limit(system, process), lim)
-        i = int(np.argmin(b_sdm.critical_depth))
         flips = sum(k == "flip" for k in b_sdm.kind)
         minima[immersion] = (
             b_zoa.min_critical_depth * 1e3,
             b_sdm.min_critical_depth * 1e3,
-            b_sdm.kind[i],
+            b_sdm.kind_of_min,
             flips,
         )
         bench_rows.append(
@@ -181,8 +180,8 @@ def build(ctx: ReportContext) -> Section:
                 lim * 1e3,
                 b_zoa.min_critical_depth * 1e3,
                 b_sdm.min_critical_depth * 1e3,
-                f"{b_sdm.rpm[i]:.0f}",
-                b_sdm.kind[i],
+                f"{b_sdm.rpm_of_min:.0f}",
+                b_sdm.kind_of_min,
                 flips,
             ]
         )
@@ -226,7 +225,9 @@ def build(ctx: ReportContext) -> Section:
         mf = machine_frame(p3, name)
         tilt = math.degrees(math.acos(cutting_axes(mf.configuration.state.pose)[2, 2]))
         modal = modal_analysis(assemble(mf.frame), DEFAULT_N_MODES)
-        flat = zoa_lobes(tool_tip_system_from_fe(modal, residual=True), cut, rpm)
+        flat = stability_lobes(
+            tool_tip_system_from_fe(modal, residual=True), cut, rpm, method="zoa"
+        )
         base_frame[name] = flat.min_critical_depth
         zoa_min[name] = zoa.min_critical_depth
         tilts[name] = tilt

@@ -1,7 +1,7 @@
 """Configuration and redundancy FRF studies (thesis Table 3.3, Figs 3.13–3.16, 3.19–3.20).
 
-References: the dominant peak must sit at a natural frequency of the same model, and the
-peak amplitudes must be the maxima of the returned direct receptances (recomputed here);
+References: the peak amplitudes and the dominant frequency against a 40 000-point
+evaluation of the same modal receptance (recomputed here; issue 15's rule for peaks);
 the redundancy study must keep the tool pose and change the joint configuration (IK).
 """
 
@@ -10,8 +10,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from flexpkm.analysis.dynamic_stiffness import frf_modal
 from flexpkm.analysis.machine import configuration_frfs, redundancy_frfs
+from flexpkm.analysis.modal import modal_analysis
 from flexpkm.errors import InputError
+from flexpkm.fem import assemble
+from flexpkm.fem.pkm import machine_frame
 from flexpkm.kinematics import resolve_configuration
 from flexpkm.models import load_model
 
@@ -21,12 +25,20 @@ def test_configuration_frfs_peaks() -> None:
     w = 2 * np.pi * np.linspace(5.0, 600.0, 400)
     res = configuration_frfs(model, ["Home", "AA"], w, n_modes=20)
     assert res.configurations == ("Home", "AA")
-    for k, frf in enumerate(res.frfs):
+    for k, (name, frf) in enumerate(zip(res.configurations, res.frfs, strict=True)):
         mag = np.abs(np.diagonal(frf.H, axis1=0, axis2=1))
-        np.testing.assert_allclose(res.peak_amplitude[:, k], mag.max(axis=0))
-        # the dominant peak sits at a natural frequency (within the grid spacing)
-        spacing = (600.0 - 5.0) / 399
-        assert np.min(np.abs(frf.modes_hz - res.dominant_hz[k])) <= spacing
+        # located between the frequencies: at or above the grid's maxima, and within
+        # 0.1 % of a 40 000-point evaluation of the same modal receptance (issue 15)
+        assert np.all(res.peak_amplitude[:, k] >= mag.max(axis=0) * (1 - 1e-12))
+        modal = modal_analysis(assemble(machine_frame(model, name).frame), 20)
+        dense = frf_modal(modal, 2 * np.pi * np.linspace(5.0, 600.0, 40_000))
+        ref = np.abs(np.diagonal(dense.H, axis1=0, axis2=1)).max(axis=0)
+        np.testing.assert_allclose(res.peak_amplitude[:, k], ref, rtol=1e-3)
+        assert np.all(res.peak_amplitude[:, k] >= ref * (1 - 1e-9))
+        j = int(np.argmax(ref))
+        assert res.dominant_direction[k] == "xyz"[j]
+        f_ref = dense.freq_hz[int(np.argmax(np.abs(dense.H[j, j])))]
+        assert res.dominant_hz[k] == pytest.approx(f_ref, rel=1e-3)
         assert res.first_mode_hz[k] == pytest.approx(frf.modes_hz[0])
     assert res.to_dict()["dominant_direction"] == list(res.dominant_direction)
     # distinct modes: a subsequence of the modes with no two within 1e-4 of each other

@@ -62,11 +62,12 @@ class ConfigurationFRFs:
     first_mode_hz : (n_config,) array
         Lowest natural frequency [Hz].
     dominant_hz : (n_config,) array
-        Frequency of the highest direct-receptance peak over x, y, z [Hz].
+        Frequency of the highest direct-receptance peak over x, y, z [Hz], located
+        between the frequencies (:meth:`FRFResult.compliance_peaks`).
     dominant_direction : tuple of str
         Direction of that peak.
     peak_amplitude : (3, n_config) array
-        Highest |H_xx|, |H_yy|, |H_zz| per configuration [m/N].
+        Highest |H_xx|, |H_yy|, |H_zz| per configuration [m/N] (located peaks).
     """
 
     model: str
@@ -216,13 +217,17 @@ def _frf_study(
     for mf in frames:
         modal = modal_analysis(assemble(mf.frame), nm)
         frf = frf_modal(modal, w)
-        mag = np.abs(np.diagonal(frf.H, axis1=0, axis2=1))  # (n_freq, 3)
-        kf, kd = np.unravel_index(int(np.argmax(mag)), mag.shape)
+        # the highest peak of each direct receptance, located between the frequencies
+        tops = [
+            pk[0] if (pk := frf.compliance_peaks()[lab]) else (math.nan, 0.0) for lab in frf.labels
+        ]
+        height = np.array([t[1] for t in tops])
+        kd = int(np.argmax(height))
         frfs.append(frf)
         first.append(float(modal.freq_hz[0]))
-        dom.append(float(frf.freq_hz[kf]))
+        dom.append(float(tops[kd][0]))
         ddir.append(frf.labels[kd])
-        peaks.append(mag.max(axis=0))
+        peaks.append(height)
     return ConfigurationFRFs(
         model=model.name,
         configurations=names,

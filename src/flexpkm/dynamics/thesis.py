@@ -102,19 +102,42 @@ THESIS_SETS: dict[str, ThesisSet] = {
 
 
 def dominant_frequency(t: Array, x: Array) -> float:
-    """Frequency [Hz] of the largest peak of the spectrum of ``x(t)`` (mean removed;
-    zero-padded 16x, parabolic interpolation of the peak)."""
+    """Frequency [Hz] of the largest peak of the spectrum of ``x(t)``, located exactly.
+
+    The spectrum is the discrete-time Fourier transform of the Hann-windowed record (mean
+    removed), ``|X(f)| = |sum_n w_n x_n exp(-2 pi i f n dt)|``.  Its largest peak is found
+    on the 16x zero-padded FFT (bins ``1 / (16 N dt)`` apart) and then located between
+    the neighbouring bins by a bounded Brent search on ``|X(f)|`` itself, so the result
+    does not depend on the padding.
+
+    References
+    ----------
+    F. J. Harris, "On the use of windows for harmonic analysis with the discrete Fourier
+    transform", Proc. IEEE 66 (1978) 51-83; Brent (1973) ch. 5.
+    """
+    from scipy.optimize import minimize_scalar
+
     xa = np.asarray(x, dtype=float) - float(np.mean(x))
+    dt = float(t[1] - t[0])
     n = 16 * xa.size
-    spec = np.abs(np.fft.rfft(xa * np.hanning(xa.size), n))
+    xw = xa * np.hanning(xa.size)
+    spec = np.abs(np.fft.rfft(xw, n))
     k = int(np.argmax(spec[1:])) + 1
-    if 1 <= k < spec.size - 1:
-        a, b, c = spec[k - 1], spec[k], spec[k + 1]
-        den = a - 2 * b + c
-        k_f = k + (0.5 * (a - c) / den if den != 0 else 0.0)
-    else:
-        k_f = float(k)
-    return float(k_f / (n * (t[1] - t[0])))
+    df = 1.0 / (n * dt)
+    if not 1 <= k < spec.size - 1:
+        return float(k * df)
+    phase = -2j * np.pi * dt * np.arange(xa.size)
+
+    def neg_mag(f: float) -> float:
+        return -float(np.abs(np.dot(xw, np.exp(phase * f))))
+
+    res = minimize_scalar(
+        neg_mag,
+        bounds=((k - 1) * df, (k + 1) * df),
+        method="bounded",
+        options={"xatol": 1e-9 * (k + 1) * df},
+    )
+    return float(res.x) if -res.fun >= spec[k] else float(k * df)
 
 
 @dataclass(frozen=True, eq=False)

@@ -48,6 +48,13 @@ SETUP: list[tuple[list[str] | None, Any]] = [
         None,
     ),
     (["redundancy", "surrogate", "--n", "8", "--modes", "6", "--out", "{tmp}/em.npz"], None),
+    (
+        [
+            "sweep", "run", "--analysis", "chatter", "--grid", "x=-0.01:0.01:2,y=-0.01:0.01:2",
+            "--rpm", "3000:9000:6", "--modes", "4", "--out", "{tmp}/c.zarr", "--serial", "--quiet",
+        ],
+        None,
+    ),
 ]  # fmt: skip
 
 #: command path -> sample argument lists (each run with --json, after :data:`SETUP`).
@@ -131,10 +138,18 @@ SAMPLES: dict[str, list[list[str]]] = {
         [
             "sweep", "run", "--grid", "x=-0.02:0.02:2,z=0.3", "--out", "{tmp}/s2.zarr",
             "--serial", "--modes", "6", "--n-freq", "50", "--quiet",
-        ]
+        ],
+        [
+            "sweep", "run", "--analysis", "chatter", "--grid", "x=-0.02:0.02:2",
+            "--rpm", "3000:9000:6", "--modes", "4", "--out", "{tmp}/c2.zarr", "--serial",
+            "--quiet",
+        ],
     ],
-    "sweep show": [["sweep", "show", "{tmp}/s.zarr"]],
-    "sweep plot": [["sweep", "plot", "{tmp}/s.zarr", "--out", "{tmp}/map.png"]],
+    "sweep show": [["sweep", "show", "{tmp}/s.zarr"], ["sweep", "show", "{tmp}/c.zarr"]],
+    "sweep plot": [
+        ["sweep", "plot", "{tmp}/s.zarr", "--out", "{tmp}/map.png"],
+        ["sweep", "plot", "{tmp}/c.zarr", "--out", "{tmp}/cmap.png"],
+    ],
     "control": [
         ["control", "--scheme", "standard-irc", "--n-check", "30", "--no-rate-search"],
         [

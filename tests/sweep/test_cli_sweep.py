@@ -115,6 +115,8 @@ def test_pose_file_and_parameter_axis(tmp_path: Path) -> None:
         (("--grid", "q1=0:0.01:2", "--serial", "--workers", "2"), "one engine option"),
         (("--grid", "q1=0:0.01:2", "--scheduler", "localhost"), "tcp://HOST:PORT"),
         (("--grid", "q1=0:0.01:2", "--model", "nope"), "nope"),
+        (("--grid", "q1=0:0.01:2", "--rpm", "1000:2000:5"), "--rpm: not an option of"),
+        (("--grid", "q1=0:0.01:2", "--analysis", "lobes"), "--analysis must be one of"),
     ],
 )
 def test_bad_input_is_one_line_exit_2(tmp_path: Path, args: tuple[str, ...], message: str) -> None:
@@ -182,3 +184,49 @@ def test_plot_bad_input(tmp_path: Path) -> None:
     assert "variable must be" in _error_line(
         run_cli("sweep", "plot", str(out), "--out", png, "--variable", "zeta")
     )
+
+
+def test_chatter_sweep_run_show_plot(tmp_path: Path) -> None:
+    """``--analysis chatter``: each point is the machine's chatter limit at that pose alone
+    (``configuration_stability`` with the same cut, speeds and modes); show and plot read
+    its one-value-per-point variables."""
+    from flexpkm.analysis.chatter import configuration_stability, process_from_model
+    from flexpkm.models import load_model
+
+    out = tmp_path / "c.zarr"
+    args = ("--grid", "x=-0.01:0.01:2,y=-0.01:0.01:2,z=0.3", "--rpm", "3000:9000:8", "--modes", "6")
+    res = run_cli(
+        "sweep", "run", "--analysis", "chatter", *args, "--out", str(out), "--serial",
+        "--quiet", "--json",
+    )  # fmt: skip
+    assert res.exit_code == 0, res.stderr
+    ds = open_sweep(out)
+    assert ds.attrs["spec"]["analysis"]["name"] == "chatter_stability"
+    assert ds.attrs["spec"]["analysis"]["method"] == "zoa"
+    pose = np.asarray(ds["pose"].values)[1, 0, 0]
+    alone = configuration_stability(
+        load_model("prototype3"),
+        pose=pose,
+        process=process_from_model(load_model("milling_pkm", kind="milling")),
+        rpm=np.linspace(3000.0, 9000.0, 8),
+        n_modes=6,
+    )
+    assert float(ds["min_critical_depth"].values[1, 0, 0]) == alone.min_critical_depth
+    assert float(ds["rpm_of_min"].values[1, 0, 0]) == alone.rpm_of_min
+    shown = run_cli("sweep", "show", str(out), "--json")
+    assert shown.exit_code == 0, shown.stderr
+    depth = json.loads(shown.stdout)["variables"]["min_critical_depth"]
+    assert depth["units"] == "m"
+    assert depth["all"]["min"] == float(np.nanmin(ds["min_critical_depth"].values))
+    plotted = run_cli("sweep", "plot", str(out), "--out", str(tmp_path / "c.png"), "--json")
+    assert plotted.exit_code == 0, plotted.stderr
+    assert json.loads(plotted.stdout)["variable"] == "min_critical_depth"
+    assert (tmp_path / "c.png").stat().st_size > 0
+    m = workspace_map(ds, "min_critical_depth")
+    assert m.dims == ("y", "x") and m.attrs["units"] == "m"
+    np.testing.assert_array_equal(m.values.T, np.asarray(ds["min_critical_depth"].values)[:, :, 0])
+    bad = run_cli(
+        "sweep", "run", "--analysis", "chatter", *args, "--n-freq", "50",
+        "--out", str(tmp_path / "d.zarr"),
+    )  # fmt: skip
+    assert "--n-freq: not an option of --analysis chatter" in _error_line(bad)

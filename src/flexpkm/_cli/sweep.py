@@ -226,6 +226,55 @@ def _single_thread_blas() -> None:
         os.environ.setdefault(var, "1")
 
 
+#: The cut of ``--analysis chatter`` when ``--milling`` is not given (as ``flexpkm lobes``
+#: on a machine) and its default speeds (the report's prototype III range, 100 speeds).
+DEFAULT_CUT = "milling_pkm"
+DEFAULT_RPM = "2000:20000:100"
+ANALYSES = ("tcp", "chatter")
+
+
+def _point_analysis(
+    name: str, *, modes: int | None, tcp: dict[str, Any], chatter: dict[str, Any]
+) -> Any:
+    """The per-point analysis of ``sweep run`` from its options (SI inside).
+
+    Options of the other analysis are refused by name rather than ignored.
+    """
+    import math
+
+    from flexpkm._validation import check_choice, check_int, check_real
+
+    kind = check_choice("--analysis", name, ANALYSES)
+    other = chatter if kind == "tcp" else tcp
+    given = [opt for opt, v in other.items() if v is not None]
+    if given:
+        raise InputError(f"{', '.join(given)}: not an option of --analysis {kind}")
+    if kind == "tcp":
+        from flexpkm.sweep import TCPResponse
+
+        fmax, nf = tcp["--fmax-hz"], tcp["--n-freq"]
+        return TCPResponse(
+            n_modes=check_int("--modes", 30 if modes is None else modes, lo=1, hi=2000),
+            fmax_hz=1000.0 if fmax is None else fmax,
+            n_freq=1000 if nf is None else nf,
+        )
+    from flexpkm._cli.lobes import check_zoa_budget, parse_rpm_range
+    from flexpkm.analysis.chatter import METHODS, process_from_model
+    from flexpkm.models import load_model
+    from flexpkm.sweep import ChatterStability
+
+    speeds = parse_rpm_range(chatter["--rpm"] or DEFAULT_RPM)
+    meth = check_choice("--method", chatter["--method"] or "zoa", METHODS)
+    feed = check_real("--feed-deg", 0.0 if chatter["--feed-deg"] is None else chatter["--feed-deg"])
+    nm = check_int("--modes", 12 if modes is None else modes, lo=1, hi=2000)
+    if meth == "zoa":
+        check_zoa_budget(nm, len(speeds))  # per point; the sweep itself shows progress
+    process = process_from_model(load_model(chatter["--milling"] or DEFAULT_CUT, kind="milling"))
+    return ChatterStability(
+        process, tuple(speeds), method=meth, n_modes=nm, feed_angle=math.radians(feed)
+    )
+
+
 # ---- commands -----------------------------------------------------------------------------
 
 
@@ -273,25 +322,75 @@ def run_cmd(
     batch: Annotated[
         int, typer.Option("--batch", help="Points per task, write and resume unit.")
     ] = 32,
-    modes: Annotated[int, typer.Option("--modes", help="Modes in the modal superposition.")] = 30,
-    fmax_hz: Annotated[float, typer.Option("--fmax-hz", help="Highest frequency [Hz].")] = 1000.0,
-    n_freq: Annotated[int, typer.Option("--n-freq", help="Number of frequencies.")] = 1000,
+    analysis: Annotated[
+        str,
+        typer.Option(
+            "--analysis",
+            help="tcp: modes and tool-tip dynamic stiffness (as 'flexpkm frf'); chatter: the "
+            "minimum critical depth of cut over --rpm (as 'flexpkm lobes' on the machine).",
+        ),
+    ] = "tcp",
+    modes: Annotated[
+        int | None,
+        typer.Option(
+            "--modes", help="Modes in the modal superposition [default: 30 tcp, 12 chatter]."
+        ),
+    ] = None,
+    fmax_hz: Annotated[
+        float | None,
+        typer.Option("--fmax-hz", help="tcp: highest frequency [Hz] [default: 1000]."),
+    ] = None,
+    n_freq: Annotated[
+        int | None, typer.Option("--n-freq", help="tcp: number of frequencies [default: 1000].")
+    ] = None,
+    milling: Annotated[
+        str | None,
+        typer.Option(
+            "--milling",
+            help=f"chatter: milling model of the cut (embedded name or file) "
+            f"[default: {DEFAULT_CUT}].",
+        ),
+    ] = None,
+    rpm: Annotated[
+        str | None,
+        typer.Option(
+            "--rpm", help=f"chatter: spindle speeds FROM:TO:N [rpm] [default: {DEFAULT_RPM}]."
+        ),
+    ] = None,
+    method: Annotated[
+        str | None,
+        typer.Option("--method", help="chatter: zoa (zero order) or sdm [default: zoa]."),
+    ] = None,
+    feed_deg: Annotated[
+        float | None,
+        typer.Option(
+            "--feed-deg", help="chatter: feed direction in the base x-y plane [deg] [default: 0]."
+        ),
+    ] = None,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
     json_out: JsonOption = False,
 ) -> None:
-    """Modes and tool-tip dynamic stiffness at every configuration of a grid or pose list.
+    """Modes and tool-tip dynamic stiffness, or the chatter limit, at every configuration of
+    a grid or pose list.
 
-    Every point is what ``flexpkm frf`` gives for that configuration alone; infeasible
-    points are recorded with a reason.  Thesis ch. 3.3, section 6.2.
+    Every point is what ``flexpkm frf`` (or, with --analysis chatter, the machine's
+    stability lobes) gives for that configuration alone; infeasible points are recorded
+    with a reason.  Thesis ch. 3.3, section 6.2.
     """
     import numpy as np
 
     from flexpkm.kinematics import machine_from_model
     from flexpkm.models import load_model
-    from flexpkm.sweep import Axis, PoseGrid, PoseList, SweepSpec, TCPResponse, run_sweep
+    from flexpkm.sweep import Axis, PoseGrid, PoseList, SweepSpec, run_sweep
 
     if (grid is None) == (poses is None):
         raise InputError("give exactly one of --grid and --poses")
+    point_analysis = _point_analysis(
+        analysis,
+        modes=modes,
+        tcp={"--fmax-hz": fmax_hz, "--n-freq": n_freq},
+        chatter={"--milling": milling, "--rpm": rpm, "--method": method, "--feed-deg": feed_deg},
+    )
     fixed: list[str] = []
     params: list[Axis] = []
     for item in set_ or ():
@@ -318,12 +417,7 @@ def run_cmd(
         assert poses is not None
         c_axis = None if roll is None else Axis("c", np.deg2rad(parse_range("--roll", roll)), "rad")
         configs = PoseList(read_pose_file(poses, machine), c_axis)
-    spec = SweepSpec(
-        mdl,
-        configs,
-        tuple(params),
-        TCPResponse(n_modes=modes, fmax_hz=fmax_hz, n_freq=n_freq),
-    )
+    spec = SweepSpec(mdl, configs, tuple(params), point_analysis)
     engine = engine_from_options(
         serial=serial,
         workers=workers,
@@ -463,12 +557,14 @@ def plot_cmd(
     store: Annotated[str, typer.Argument(help="Result store DIR.zarr.")],
     out: Annotated[str, typer.Option("--out", help="Figure file (.png, .pdf, .svg).")],
     variable: Annotated[
-        str,
+        str | None,
         typer.Option(
             "--variable",
-            help="min_dynamic_stiffness, dominant_frequency or peak_compliance.",
+            help="min_dynamic_stiffness, dominant_frequency or peak_compliance (one panel "
+            "per direction); a chatter sweep: min_critical_depth, rpm_of_min or "
+            "zoa_absolute_limit [default: the first the sweep has].",
         ),
-    ] = "min_dynamic_stiffness",
+    ] = None,
     x: Annotated[str | None, typer.Option("--x", help="Dimension along the map's x.")] = None,
     y: Annotated[str | None, typer.Option("--y", help="Dimension along the map's y.")] = None,
     at: Annotated[
@@ -477,16 +573,25 @@ def plot_cmd(
     ] = None,
     json_out: JsonOption = False,
 ) -> None:
-    """Maps of a sweep variable over two dimensions, one panel per direction x, y, z."""
+    """Maps of a sweep variable over two dimensions, one panel per direction x, y, z (one
+    panel for a chatter sweep's variables)."""
     from flexpkm.plotting import save_figure
     from flexpkm.plotting.sweep import plot_workspace_maps
-    from flexpkm.sweep import open_sweep, workspace_map
+    from flexpkm.sweep import MAP_VARIABLES, SCALAR_MAP_VARIABLES, open_sweep, workspace_map
 
     if Path(out).suffix.lower() not in {".png", ".pdf", ".svg", ".jpg", ".jpeg"}:
         raise InputError(f"--out must end in .png, .pdf, .svg or .jpg, got {out!r}")
     ds = open_sweep(store)
+    if variable is None:
+        variable = next((v for v in (*MAP_VARIABLES, *SCALAR_MAP_VARIABLES) if v in ds), "")
     where = _parse_at(at, ds)
-    maps = [workspace_map(ds, variable, d, x=x, y=y, at=where) for d in ("x", "y", "z")]
+    try:
+        if variable in SCALAR_MAP_VARIABLES:
+            maps = [workspace_map(ds, variable, x=x, y=y, at=where)]
+        else:
+            maps = [workspace_map(ds, variable, d, x=x, y=y, at=where) for d in ("x", "y", "z")]
+    except InputError as exc:  # name the option, not the API argument
+        raise InputError(str(exc).replace("variable must", "--variable must")) from None
     fig = plot_workspace_maps(maps, title=f"{ds.attrs['spec']['model']['name']}: {variable}")
     save_figure(fig, out)
     if json_out:

@@ -52,7 +52,7 @@ def plot_map(da: Any, ax: Any = None, *, log: bool | None = None, cmap: str = "v
         xs, ys, np.ma.masked_invalid(data), shading="nearest", norm=norm, cmap=cmap
     )
     cb = ax.figure.colorbar(mesh, ax=ax)
-    label = {"N m-1": "N/m", "m N-1": "m/N"}.get(units, units)
+    label = {"N m-1": "N/m", "m N-1": "m/N", "min-1": "rpm"}.get(units, units)
     cb.set_label(f"[{label}]")
     ax.set_xlabel(xl)
     ax.set_ylabel(yl)
@@ -62,7 +62,9 @@ def plot_map(da: Any, ax: Any = None, *, log: bool | None = None, cmap: str = "v
         f"{k}={np.rad2deg(v):.3g}°" if units.get(k) == "rad" else f"{k}={v:.4g}"
         for k, v in held.items()
     )
-    ax.set_title(f"direction {da.attrs.get('direction', '')}" + (f" ({where})" if where else ""))
+    d = da.attrs.get("direction", "")
+    head = f"direction {d}" if d else str(da.attrs.get("long_name", ""))  # a scalar variable
+    ax.set_title(head + (f" ({where})" if where else ""))
     if not np.all(np.isfinite(data)):
         ax.set_facecolor("#dddddd")  # infeasible points: grey background
     return ax

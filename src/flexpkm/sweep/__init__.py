@@ -43,7 +43,13 @@ from flexpkm.sweep.evaluate import (
     evaluate_point,
     infeasibility_reason,
 )
-from flexpkm.sweep.maps import MAP_VARIABLES, point_dims, sweep_statistics, workspace_map
+from flexpkm.sweep.maps import (
+    MAP_VARIABLES,
+    SCALAR_MAP_VARIABLES,
+    point_dims,
+    sweep_statistics,
+    workspace_map,
+)
 from flexpkm.sweep.run import SweepSummary, run_sweep, summarize_status
 from flexpkm.sweep.spec import (
     MAX_POINTS,
@@ -62,6 +68,7 @@ __all__ = [
     "MAP_VARIABLES",
     "MAX_POINTS",
     "PENDING",
+    "SCALAR_MAP_VARIABLES",
     "STATUS",
     "Axis",
     "Block",

@@ -22,10 +22,20 @@ import numpy as np
 
 from flexpkm.errors import InputError
 
-__all__ = ["MAP_VARIABLES", "point_dims", "sweep_statistics", "workspace_map"]
+__all__ = [
+    "MAP_VARIABLES",
+    "SCALAR_MAP_VARIABLES",
+    "point_dims",
+    "sweep_statistics",
+    "workspace_map",
+]
 
 #: Variables with a ``direction`` dimension that :func:`workspace_map` draws.
 MAP_VARIABLES = ("min_dynamic_stiffness", "dominant_frequency", "peak_compliance")
+#: One value per point (a chatter sweep, :class:`~flexpkm.sweep.ChatterStability`).
+SCALAR_MAP_VARIABLES = ("min_critical_depth", "rpm_of_min", "zoa_absolute_limit")
+#: The key of a scalar variable's statistics in :func:`sweep_statistics`.
+ALL = "all"
 _EXTRA = ("direction", "mode", "joint", "pose_coordinate")
 
 
@@ -37,7 +47,7 @@ def point_dims(ds: Any) -> tuple[str, ...]:
 def workspace_map(
     ds: Any,
     variable: str = "min_dynamic_stiffness",
-    direction: str = "x",
+    direction: str | None = None,
     *,
     x: str | None = None,
     y: str | None = None,
@@ -50,9 +60,10 @@ def workspace_map(
     ds : xarray.Dataset
         Sweep results (:func:`flexpkm.sweep.open_sweep`).
     variable : str
-        One of :data:`MAP_VARIABLES`.
-    direction : {"x", "y", "z"}
-        Direction of the tool-tip receptance.
+        One of :data:`MAP_VARIABLES` or :data:`SCALAR_MAP_VARIABLES`.
+    direction : {"x", "y", "z"}, optional
+        Direction of the tool-tip receptance (default ``"x"``); none for a scalar
+        variable.
     x, y : str, optional
         The two dimensions of the map; default ``x`` and ``y`` when the sweep has them,
         else its first two dimensions with more than one value.
@@ -70,20 +81,27 @@ def workspace_map(
     InputError
         Unknown variable, direction or dimension; fewer than two dimensions.
     """
-    if variable not in MAP_VARIABLES:
-        raise InputError(f"variable must be one of {', '.join(MAP_VARIABLES)}, got {variable!r}")
+    known = (*MAP_VARIABLES, *SCALAR_MAP_VARIABLES)
+    if variable not in known:
+        raise InputError(f"variable must be one of {', '.join(known)}, got {variable!r}")
     if variable not in ds:
         raise InputError(f"this sweep has no variable {variable!r}")
-    dirs = [str(v) for v in ds["direction"].values]
-    if direction not in dirs:
-        raise InputError(f"direction must be one of {', '.join(dirs)}, got {direction!r}")
+    scalar = variable in SCALAR_MAP_VARIABLES
+    if scalar and direction is not None:
+        raise InputError(f"{variable} has one value per point, no direction (got {direction!r})")
+    if not scalar:
+        direction = "x" if direction is None else direction
+        dirs = [str(v) for v in ds["direction"].values]
+        if direction not in dirs:
+            raise InputError(f"direction must be one of {', '.join(dirs)}, got {direction!r}")
     dims = point_dims(ds)
     if x is None or y is None:
         varied = [d for d in dims if ds.sizes[d] > 1]
         pick = ["x", "y"] if {"x", "y"} <= set(varied) else varied[:2]
         if len(pick) < 2:
             raise InputError(
-                f"a map needs two dimensions with more than one value; this sweep has {dims}"
+                "a map needs two dimensions with more than one value; this sweep has "
+                + ", ".join(f"{d} ({ds.sizes[d]})" for d in dims)
             )
         x = x or pick[0]
         y = y or (pick[1] if pick[1] != x else pick[0])
@@ -108,13 +126,15 @@ def workspace_map(
                 f"at names unknown dimension(s) {', '.join(sorted(unknown))}; "
                 f"the sweep has {', '.join(dims)}"
             )
-    da = ds[variable].isel(sel).sel(direction=direction)
+    da = ds[variable].isel(sel)
+    if not scalar:
+        da = da.sel(direction=direction)
     ok = ds["status"].isel(sel) == 0
     out = da.where(ok).transpose(y, x).load()
     out.attrs = {
         "units": ds[variable].attrs.get("units", ""),
         "long_name": ds[variable].attrs.get("long_name", variable),
-        "direction": direction,
+        "direction": direction if direction is not None else "",
         "at": held,
         "held_units": {d: ds[d].attrs.get("units", "") for d in held},
     }
@@ -129,7 +149,8 @@ def sweep_statistics(ds: Any) -> dict[str, Any]:
     dict
         ``{"points", "status": {name: count}, "variables": {variable: {direction:
         {"min", "max", "median", "argmin", "argmax"}}}}``; ``argmin``/``argmax`` give the
-        coordinates (SI) of the extreme points.
+        coordinates (SI) of the extreme points; a scalar variable (a chatter sweep's) has
+        the one entry ``"all"`` instead of the directions.
     """
     status = np.asarray(ds["status"].values)
     codes = {int(k): v for k, v in ds.attrs.get("status_codes", {}).items()}
@@ -140,16 +161,19 @@ def sweep_statistics(ds: Any) -> dict[str, Any]:
     }
     dims = point_dims(ds)
     ok = status == 0
-    for var in MAP_VARIABLES:
+    for var in (*MAP_VARIABLES, *SCALAR_MAP_VARIABLES):
         if var not in ds:
             continue
         data = np.asarray(ds[var].values)
+        if var in SCALAR_MAP_VARIABLES:
+            columns = [(ALL, data)]
+        else:
+            columns = [(str(d), data[..., j]) for j, d in enumerate(ds["direction"].values)]
         per: dict[str, Any] = {}
-        for j, d in enumerate(str(v) for v in ds["direction"].values):
-            v = np.where(ok, data[..., j], np.nan)
+        for d, col in columns:
+            v = np.where(ok, col, np.nan)
             if not np.any(np.isfinite(v)):
                 continue
-
             per[d] = {
                 "min": float(np.nanmin(v)),
                 "max": float(np.nanmax(v)),

@@ -43,7 +43,7 @@ def test_given_gains_are_evaluated_not_tuned() -> None:
     )  # fmt: skip
     assert res.exit_code == 0, res.stderr
     (d,) = json.loads(res.stdout)["designs"]
-    assert d["gains"] == {"k": 200.0, "p": 0.0, "delta": -0.25, "K": 0.2}
+    assert d["gains"] == {"k_rad_s": 200.0, "p_rad_s": 0.0, "delta_v_per_v": -0.25, "K": 0.2}
     assert d["plant_set"]["type"] == "box"
 
 

@@ -97,3 +97,21 @@ def test_docs_list_every_schema_and_every_unitless_key() -> None:
     for command, keys in js.KEYS_WITH_DOCUMENTED_UNIT.items():
         for key in keys:
             assert f"`{key}`" in doc, (command, key)
+
+
+def test_stored_outputs_have_a_unit_in_every_key() -> None:
+    """The stored ``--json`` of every README example (``tests/reference/cli_snapshot``, which
+    ``tests/test_cli_snapshot.py`` compares with the live output) covers options the samples
+    do not (``control --plant pkm-link``, ``--scheme all``, ``smartlink --sweep`` of a PZT):
+    no number there without a unit either."""
+    from tests.reference import cli_snapshot as cs
+
+    for path in sorted(cs.HERE.glob("*.json.gz")):
+        stored = cs.load(path.name.removesuffix(".json.gz"))
+        assert isinstance(stored, dict)
+        args = stored["args"]
+        command = next((c for c in (" ".join(args[:2]), args[0]) if c in js.SAMPLES), args[0])
+        if command in js.MIRRORS:
+            continue
+        missing = js.keys_without_unit(stored["output"], command=command)
+        assert not missing, f"{path.name}: numbers without a unit in their key: {sorted(missing)}"

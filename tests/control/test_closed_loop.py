@@ -58,7 +58,7 @@ def test_time_response_chirp_reduces_rms_and_checks_voltage() -> None:
     assert not tr.exceeds_limit
     tight = time_response(C, fam, duration=0.5, fs_hz=20000.0, voltage_limit=1e-3)
     assert tight.exceeds_limit
-    assert tight.to_dict()["peak_control_voltage"] > 1e-3
+    assert tight.to_dict()["peak_control_voltage_v"] > 1e-3
 
 
 def test_impulse_response_decays_faster_with_control() -> None:

@@ -59,7 +59,9 @@ def test_configuration_set_is_its_members() -> None:
     for i, lab in enumerate(cs.member_labels(s)):
         j = "abc".index(lab)
         np.testing.assert_array_equal(s.omega[i], FAMILY.omega[j])
-    assert cs.to_dict()["members"][2]["dc_gain"] == pytest.approx(float(FAMILY.dc_gain()[2]))
+    assert cs.to_dict()["members"][2]["dc_gain_v_per_v"] == pytest.approx(
+        float(FAMILY.dc_gain()[2])
+    )
 
 
 def test_configuration_set_with_a_damping_box() -> None:

@@ -99,9 +99,8 @@ def main(path: str) -> None:
     for d in data["designs"]:
         for m_key, rec in d["attenuation_db"].items():
             pl = rec["sampled_db"]["worst_case_plant"]
-            a, rho = attenuation(
-                d, pl["omega_rad_s"], pl["residues"], pl["zeta"], pl["feedthrough"], int(m_key[4:])
-            )
+            f, dd = pl["residues_rad2_per_s2"], pl["feedthrough_v_per_v"]
+            a, rho = attenuation(d, pl["omega_rad_s"], f, pl["zeta"], dd, int(m_key[4:]))
             print(f"{d['scheme']} {m_key}: JSON {rec['sampled_db']['worst_case']:.4f} dB, "
                   f"independent {a:.4f} dB, spectral radius {rho:.6f}")  # fmt: skip
 

@@ -154,6 +154,8 @@ UNITS = {
     "_N_per_m2": "N/m^2",
     "_db": "dB",
     "_v": "V",
+    "_v_per_v": "V/V",
+    "_m_rad2_per_v_s2": "m rad^2/(V s^2)",
     "_us": "us",
     "_ns": "ns",
 }
@@ -175,12 +177,12 @@ DIMENSIONLESS_KEYS = frozenset(
         "K", "mu", "delta_d", "order", "aa_order", "delay_samples", "controller_sections",
         "rounds", "tuned_modes", "target_modes", "pair", "steps", "deadline_misses",
         "nominal_loop_violations", "zeta_range", "tip_mass_scale_range",
-        "steady_state_residual",
+        "steady_state_residual", "dc_loop_gain", "tip_mass_scales", "modes_with_sign_change",
     }
 )  # fmt: skip
 DIMENSIONLESS_SUFFIXES = ("_ratio", "_fraction", "_share", "_index", "_index_all", "_scale",
                           "_rel", "_count", "_rel_error", "_rel_error_median",
-                          "_gain_margin")  # fmt: skip
+                          "_gain_margin", "spectral_radius")  # fmt: skip
 DIMENSIONLESS_PREFIXES = ("n_", "fraction_", "largest_stable_K")
 
 #: Values of a model-file parameter named beside them (``"parameter"``/``"key"``, e.g.
@@ -191,18 +193,14 @@ MODEL_PARAMETER_KEYS = frozenset(
      "damping"}
 )  # fmt: skip
 
-#: control and rt (flexpkm.control's to_dict, issue 10): keys whose unit is not yet in the
-#: key, with the unit their docstrings give; the schema states it ("[rad/s]").  Left: a
-#: rename in flexpkm.control (docs/json.md says so).
+#: Keys whose name is fixed elsewhere, per command, with their unit (the schema states it,
+#: ``docs/json.md`` lists them): in ``control`` the digital filter coefficients ``b``, ``a``,
+#: ``sos`` [-] (pure numbers, under the names ``scipy.signal.sosfilt``/``lfilter`` and the
+#: ``--export`` file use); in ``rt`` the four timing and verification keys issue 13 names
+#: verbatim, which carry their unit as a word rather than a suffix.  Only in that command.
 KEYS_WITH_DOCUMENTED_UNIT: dict[str, dict[str, str]] = {
-    "control": {
-        "k": "rad/s", "p": "rad/s", "k_int": "rad/s", "p_eq": "rad/s", "delta": "V/V",
-        "feedthrough": "V/V", "feedthrough_range": "V/V", "residues": "rad^2/s^2",
-        "residue_range": "rad^2/s^2", "a": "-", "b": "-", "sos": "-",
-    },
+    "control": {"a": "-", "b": "-", "sos": "-"},
     "rt": {
-        "k": "rad/s", "p": "rad/s", "delta": "V/V", "feedthrough": "V/V",
-        "feedthrough_range": "V/V", "residues": "rad^2/s^2", "residue_range": "rad^2/s^2",
         "compute_ns_per_step": "ns", "compute_ns_per_step_free": "ns",
         "max_abs_diff_vs_python": "V", "timed_vs_deterministic_max_diff": "V",
     },

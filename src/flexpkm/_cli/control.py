@@ -515,6 +515,7 @@ def _print_tables(result: dict[str, Any]) -> None:
     from rich.console import Console
 
     from flexpkm._cli._output import Table
+    from flexpkm.control.irc import gains_text
 
     console = Console()
     ps = result["plant_set"]
@@ -549,7 +550,7 @@ def _print_tables(result: dict[str, Any]) -> None:
                 samp += f", GM {_fmt(d['sampled_gain_margin'])}"
             table.add_row(
                 d["scheme"],
-                ", ".join(f"{k}={v:.4g}" for k, v in d["gains"].items()),
+                gains_text(d["gains"]),
                 f"{st['continuous']['dc_loop_gain']:.3f} "
                 f"({'yes' if st['continuous']['guaranteed'] else 'NO'})",
                 samp,

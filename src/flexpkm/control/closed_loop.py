@@ -254,8 +254,8 @@ class TimeResponse:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (no time histories)."""
         return {
-            "peak_control_voltage": self.peak_control_voltage,
-            "voltage_limit": self.voltage_limit,
+            "peak_control_voltage_v": self.peak_control_voltage,
+            "voltage_limit_v": self.voltage_limit,
             "exceeds_limit": self.exceeds_limit,
             "rms_reduction_db": self.rms_reduction_db(),
         }

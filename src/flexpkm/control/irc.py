@@ -46,6 +46,7 @@ scheme for increasing the positioning bandwidth of nanopositioners", ECC 2013.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -65,6 +66,7 @@ __all__ = [
     "closed_loop_matrices",
     "closed_loop_poles",
     "equivalent_plant_modal",
+    "gains_text",
     "stable_gain_range",
 ]
 
@@ -237,10 +239,29 @@ class IRCController:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready parameters."""
-        out: dict[str, Any] = {"k": self.k, "p": self.p, "delta": self.delta}
+        out: dict[str, Any] = {
+            "k_rad_s": self.k,
+            "p_rad_s": self.p,
+            "delta_v_per_v": self.delta,
+        }
         if self.scheme != "standard-irc":
             out["K"] = self.shift_gain
         return out
+
+
+#: The thesis symbol of each key of :meth:`IRCController.to_dict` (the key carries the unit).
+_SYMBOLS = {"k_rad_s": "k", "p_rad_s": "p", "delta_v_per_v": "delta"}
+
+
+def gains_text(gains: Mapping[str, float]) -> str:
+    """A design's gains (:meth:`IRCController.to_dict`) as tables and the report print them,
+    by their thesis symbols: ``"k=2000, p=20, delta=-0.2, K=0.2"``.
+
+    References
+    ----------
+    Thesis Table 5.2 (the same symbols).
+    """
+    return ", ".join(f"{_SYMBOLS.get(k, k)}={float(v):.4g}" for k, v in gains.items())
 
 
 def equivalent_plant_modal(

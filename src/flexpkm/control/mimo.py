@@ -357,8 +357,8 @@ class MimoIRC:
             "law": "u = -sum_m w_m w_m^T (K_m - k_m/(s + p_m)) y + d",
             "directions": self.directions.tolist(),
             "K": self.K.tolist(),
-            "k": self.k.tolist(),
-            "p_eq": self.p.tolist(),
+            "k_rad_s": self.k.tolist(),
+            "p_eq_rad_s": self.p.tolist(),
         }
 
 
@@ -551,7 +551,7 @@ class MimoEvaluation:
                 "dc_loop_gain": self.dc_loop_gain,
                 "condition": "lambda_max(G_K(0) H(0)) < 1 with the exact, tip-mass independent "
                 "static gain matrix (MIMO negative-imaginary theorem)",
-                "members_max_pole_real_part": self.continuous_max_real,
+                "members_max_pole_real_part_rad_s": self.continuous_max_real,
             },
             "sampled": {
                 "stable_for_members": self.sampled_stable,
@@ -661,7 +661,7 @@ class NonCollocatedStudy:
     sign_changes : list of int
         Modes whose residue sign (relative to mode 1) changes over the scales (1-based).
     collocated_residues : ndarray, shape (n_scales, n_modes)
-        Pair 1's collocated residues (all > 0, for comparison).
+        Pair 1's collocated residues [(rad/s)^2] (all > 0, for comparison).
     """
 
     scales: NDArray[np.float64]
@@ -699,10 +699,10 @@ class NonCollocatedStudy:
         """JSON-ready."""
         return {
             "tip_mass_scales": self.scales.tolist(),
-            "residues_actuator1_to_tip": self.residues.tolist(),
+            "residues_actuator1_to_tip_m_rad2_per_v_s2": self.residues.tolist(),
             "rhp_zeros_hz": [(np.abs(z) / (2 * np.pi)).tolist() for z in self.rhp_zeros],
             "modes_with_sign_change": self.sign_changes,
-            "collocated_residues_pair1": self.collocated_residues.tolist(),
+            "collocated_residues_pair1_rad2_per_s2": self.collocated_residues.tolist(),
             "statement": self.statement(),
         }
 

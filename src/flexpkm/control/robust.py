@@ -176,6 +176,7 @@ class DCStability:
             "stable_gain_range": {
                 "gain": g,
                 "range": [lo, None if not np.isfinite(hi) else hi],
+                "unit": "rad/s" if g == "k" else "V/V",
                 "note": "exact over the whole set, the other parameters fixed"
                 + ("; upper end null: stable for every larger gain" if np.isinf(hi) else ""),
             },
@@ -702,9 +703,9 @@ def _exact_eval(gr: _Grids, ctrl: IRCController, dctrl: DiscreteController) -> _
 def _plant_record(fam: ModalFamily, i: int) -> dict[str, Any]:
     rec: dict[str, Any] = {
         "omega_rad_s": fam.omega[i].tolist(),
-        "residues": fam.residues[i].tolist(),
+        "residues_rad2_per_s2": fam.residues[i].tolist(),
         "zeta": fam.zeta[i].tolist(),
-        "feedthrough": float(fam.feedthrough[i]),
+        "feedthrough_v_per_v": float(fam.feedthrough[i]),
     }
     if np.isfinite(fam.parameter[i]):
         rec[fam.parameter_name or "parameter"] = float(fam.parameter[i])
@@ -858,7 +859,7 @@ class DesignEvaluation:
             "scheme": self.controller.scheme,
             "gains": self.controller.to_dict(),
             "feedback_law": dict(
-                zip(("K", "k_int", "p_eq"), self.controller.feedback_gains, strict=True)
+                zip(("K", "k_int_rad_s", "p_eq_rad_s"), self.controller.feedback_gains, strict=True)
             ),
             "plant_set": self.plant_set.to_dict(),
             "sampled_loop": self.loop.to_dict(),

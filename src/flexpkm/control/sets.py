@@ -365,14 +365,14 @@ class BoxSet(PlantSet):
             "parameter anywhere in its range independently",
             "n_modes": self.n_modes,
             "omega_range_rad_s": self.omega_range.tolist(),
-            "residue_range": self.residue_range.tolist(),
+            "residue_range_rad2_per_s2": self.residue_range.tolist(),
             "zeta_range": self.zeta_range.tolist(),
-            "feedthrough_range": self.feedthrough_range.tolist(),
+            "feedthrough_range_v_per_v": self.feedthrough_range.tolist(),
             "nominal": {
                 "omega_rad_s": self.nominal_omega.tolist(),
-                "residues": self.nominal_residues.tolist(),
+                "residues_rad2_per_s2": self.nominal_residues.tolist(),
                 "zeta": self.nominal_zeta.tolist(),
-                "feedthrough": self.nominal_feedthrough,
+                "feedthrough_v_per_v": self.nominal_feedthrough,
             },
         }
 
@@ -851,10 +851,10 @@ class ConfigurationSet(PlantSet):
                 {
                     "configuration": lab,
                     "omega_rad_s": f.omega[i].tolist(),
-                    "residues": f.residues[i].tolist(),
+                    "residues_rad2_per_s2": f.residues[i].tolist(),
                     "zeta": f.zeta[i].tolist(),
-                    "feedthrough": float(f.feedthrough[i]),
-                    "dc_gain": float(f.dc_gain()[i]),
+                    "feedthrough_v_per_v": float(f.feedthrough[i]),
+                    "dc_gain_v_per_v": float(f.dc_gain()[i]),
                 }
                 for i, lab in enumerate(self.labels)
             ],

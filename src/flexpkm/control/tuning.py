@@ -148,7 +148,12 @@ class SingleModeOptimum:
 
     def to_dict(self) -> dict[str, float]:
         """JSON-ready fields."""
-        return {"omega": self.omega, "z": self.z, "k": self.k, "zeta_max": self.zeta_max}
+        return {
+            "omega_rad_s": self.omega,
+            "z_rad_s": self.z,
+            "k_rad_s": self.k,
+            "zeta_max": self.zeta_max,
+        }
 
 
 def single_mode_optimum(omega: float, residue: float, delta: float) -> SingleModeOptimum:

@@ -27,6 +27,8 @@ def _fin(v: float | None, spec: str = ".3g") -> str:
 
 
 def _design_rows(cmp: Any) -> list[list[Any]]:
+    from flexpkm.control.irc import gains_text
+
     rows = []
     designs = list(cmp.designs) + list(cmp.designs_at_rate)
     gms = {**{("4k", k): v for k, v in cmp.gain_margins.items()}}
@@ -52,7 +54,7 @@ def _design_rows(cmp: Any) -> list[list[Any]]:
             [
                 f"{ev.loop.fs_hz:.0f}",
                 d.controller.scheme,
-                ", ".join(f"{k}={v:.4g}" for k, v in d.controller.to_dict().items()),
+                gains_text(d.controller.to_dict()),
                 f"{ev.dc.loop_gain:.3f} ({'yes' if ev.dc.guaranteed else 'NO'})",
                 ("stable" if ev.sampled_stable else "UNSTABLE")
                 + f", GM {_fin(gms[(tag, d.controller.scheme)])}",

@@ -94,13 +94,15 @@ def _claims(
 
 
 def _design_rows(designs: object, m: int) -> list[list[object]]:
+    from flexpkm.control.irc import gains_text
+
     rows: list[list[object]] = []
     for d in designs:  # type: ignore[attr-defined]
         ev = d.evaluation
         rows.append(
             [
                 d.controller.scheme,
-                ", ".join(f"{k}={v:.4g}" for k, v in d.controller.to_dict().items()),
+                gains_text(d.controller.to_dict()),
                 f"{ev.worst(m)[0]:.2f}",
                 f"{ev.worst(m, continuous=True)[0]:.2f}",
                 f"{ev.dc.loop_gain:.3g}",

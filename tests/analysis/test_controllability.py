@@ -11,7 +11,7 @@ from flexpkm.analysis.controllability import (
     controllability_sweep,
     smartlink_gramians,
 )
-from flexpkm.errors import InputError, ModelFileError
+from flexpkm.errors import InputError
 from flexpkm.models import load_model
 from flexpkm.piezo import build_smartlink
 from flexpkm.systems.gramians import (
@@ -144,8 +144,21 @@ def test_parameter_map_sweep() -> None:
         controllability_sweep(SMART, [1.0], parameter="pzt.3.center", values=[math.nan])
     with pytest.raises(InputError, match="together"):
         controllability_sweep(SMART, [1.0], parameter="pzt.3.center")
-    with pytest.raises(ModelFileError, match="pzt.3"):
-        controllability_sweep(SMART, [1.0], parameter="pzt.3.center", values=[0.155])
+    # a value the model rejects (pair 3 off the beam end) is recorded, not fatal, and the
+    # other values are what they are alone
+    mixed = controllability_sweep(
+        SMART, [0.0, 1.0], parameter="pzt.3.center", values=[0.1215, 0.155, 0.14]
+    )
+    assert mixed.feasible.tolist() == [True, False, True]
+    assert mixed.reasons[1].startswith("invalid_model: ") and "pzt.3" in mixed.reasons[1]
+    assert np.all(np.isnan(mixed.state_index[1])) and np.all(np.isnan(mixed.omega[1]))
+    np.testing.assert_array_equal(mixed.state_index[[0, 2]], sw.state_index[[0, 2]])
+    np.testing.assert_array_equal(mixed.omega[[0, 2]], sw.omega[[0, 2]])
+    rec = mixed.to_dict()["feasibility"][1]
+    assert rec["reason"] == "invalid_model" and rec["value"] == 0.155 and not rec["feasible"]
+    assert sw.reasons == () and sw.feasible.all() and sw.to_dict()["n_infeasible"] == 0
+    marker = mixed.plot().get_lines()[-1]  # the infeasible value: a dotted vertical line
+    assert marker.get_label() == "infeasible" and list(marker.get_xdata()) == [0.155, 0.155]
 
 
 def test_parameter_map_plot_draws_one_curve_per_pair_and_tip_mass() -> None:

@@ -5,12 +5,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import jsonschema
 import numpy as np
 import pytest
 
 from flexpkm.analysis.controllability import controllability_sweep, smartlink_study
 from flexpkm.models import load_model
 from tests.cli_helpers import run_cli
+from tests.reference import json_schemas
 
 SMART = load_model("smartlink", kind="smartlink")
 
@@ -145,6 +147,13 @@ def test_sweep_map_matches_library() -> None:
         ("nokey", "KEY=VALUES"),
         ("beam.nope=1,2", "--sweep: model 'smartlink': unknown override key 'beam.nope'"),
         ("beam.thickness=", "KEY"),
+        ("beam.thickness=0.002,1e-3x", "--sweep"),  # a malformed value: refused up front
+        # every value infeasible: one line naming the option, the key and each reason
+        (
+            "pzt.1.center=0.07,0.2",
+            "--sweep: no value of pzt.1.center fits the model: "
+            "pzt.1.center=0.07: model 'smartlink': pzt.1 and pzt.2 overlap",
+        ),
     ],
 )
 def test_sweep_bad_spec_exit_2(spec: str, fragment: str) -> None:
@@ -152,6 +161,36 @@ def test_sweep_bad_spec_exit_2(spec: str, fragment: str) -> None:
     assert res.exit_code == 2
     assert fragment in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_sweep_records_an_infeasible_value_and_computes_the_others() -> None:
+    """A value the model rejects (pair 1 centred at 0.07 m overlaps pair 2) is recorded as
+    infeasible with its reason, as ``flexpkm sweep`` records a point, and the other values
+    are exactly what each gives alone (issue 15 item 6)."""
+    args = ("smartlink", "--tip-mass-scale", "0,1", "--json", "--sweep")
+    res = run_cli(*args, "pzt.1.center=0.035,0.07,0.045")
+    assert res.exit_code == 0, res.stderr
+    doc = json.loads(res.stdout)
+    jsonschema.validate(doc, json.loads(json_schemas.path_of("smartlink").read_text("utf-8")))
+    cmap = doc["controllability_map"]
+    assert cmap["n_values"] == 3 and cmap["n_infeasible"] == 1
+    assert [p["feasible"] for p in cmap["feasibility"]] == [True, False, True]
+    bad = cmap["feasibility"][1]
+    assert bad["value"] == 0.07 and bad["reason"] == "invalid_model"
+    assert "pzt.1 and pzt.2 overlap" in bad["message"]
+    keys = ("state_controllability_index", "output_controllability_index",
+            "state_controllability_index_all", "output_controllability_index_all",
+            "natural_freq_hz")  # fmt: skip
+    assert all(v is None for k in keys for v in np.ravel(np.array(cmap[k][1], dtype=object)))
+    for i, v in ((0, "0.035"), (2, "0.045")):
+        alone = json.loads(run_cli(*args, f"pzt.1.center={v}").stdout)["controllability_map"]
+        assert alone["n_infeasible"] == 0 and alone["feasibility"][0]["reason"] is None
+        for k in keys:
+            assert cmap[k][i] == alone[k][0], (v, k)
+    table = run_cli("smartlink", "--tip-mass-scale", "1", "--sweep", "pzt.1.center=0.035,0.07")
+    assert table.exit_code == 0, table.stderr
+    assert "infeasible (invalid_model): model 'smartlink': pzt.1 and pzt.2" in table.stdout
+    assert "2 values of pzt.1.center: 1 computed, 1 infeasible" in table.stdout
 
 
 def test_largest_tip_mass_range_is_refused_up_front_with_the_estimate() -> None:

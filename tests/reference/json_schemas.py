@@ -68,7 +68,8 @@ SAMPLES: dict[str, list[list[str]]] = {
     "model show": [["model", "show", "mmt"], ["model", "show", "smartlink"]],
     "smartlink": [
         ["smartlink", "--tip-mass-scale", "1,4", "--pair", "1"],
-        ["smartlink", "--tip-mass-scale", "0,1", "--sweep", "beam.thickness=0.0018,0.002"],
+        # -1: an infeasible value, recorded with its reason
+        ["smartlink", "--tip-mass-scale", "0,1", "--sweep", "beam.thickness=0.0018,-1,0.002"],
     ],
     "report": [["report", "--quick", "--only", "s01_shapes", "--out", "{tmp}/report"]],
     "simulate": [

@@ -128,7 +128,8 @@ def register(app: typer.Typer) -> None:
             typer.Option(
                 "--sweep",
                 help="Controllability map over a model parameter: KEY=VALUES, e.g. "
-                "pzt.3.center=linspace:0.125:0.14:4 (VALUES as for --tip-mass-scale).",
+                "pzt.3.center=linspace:0.125:0.14:4 (VALUES as for --tip-mass-scale); a "
+                "value the model rejects is recorded as infeasible with its reason.",
             ),
         ] = None,
         plot: PlotOption = None,
@@ -142,8 +143,8 @@ def register(app: typer.Typer) -> None:
 
         from flexpkm._validation import check_int
         from flexpkm.analysis.controllability import controllability_sweep, smartlink_study
-        from flexpkm.errors import InputError, ModelFileError
-        from flexpkm.models import load_model, with_overrides
+        from flexpkm.errors import InputError
+        from flexpkm.models import load_model
 
         if plot is not None and not plot.lower().endswith(
             (".png", ".pdf", ".svg", ".jpg", ".jpeg")
@@ -163,11 +164,6 @@ def register(app: typer.Typer) -> None:
                 raise InputError(f"--sweep expects KEY=VALUES, got {sweep_spec!r}")
             values = parse_float_list("--sweep", values_text)
             check_solve_budget("--sweep", len(values) * len(scales), n_modes, per="map points")
-            try:  # name the option if the key (or a value) does not fit the model
-                for v in values:
-                    with_overrides(mdl, {key.strip(): v})
-            except ModelFileError as exc:
-                raise InputError(f"--sweep: {exc}") from None
         study = _study(mdl, scales, pairs=pairs, n_modes=n_modes, uniform=uniform)
         cmap = None
         if sweep_spec is not None:
@@ -180,6 +176,7 @@ def register(app: typer.Typer) -> None:
                     values=values,
                     uniform=uniform,
                 )
+            _refuse_if_nothing_computed(cmap, key.strip())
             if plot:
                 from flexpkm.plotting import new_figure, save_figure
 
@@ -239,8 +236,28 @@ def register(app: typer.Typer) -> None:
             typer.echo(f"figure written to {plot}", err=True)
 
 
+def _refuse_if_nothing_computed(cmap: ControllabilitySweep, key: str) -> None:
+    """Exit 2 naming ``--sweep`` when the model rejects every value (one reason: once)."""
+    import numpy as np
+
+    from flexpkm.errors import InputError
+
+    if np.any(cmap.feasible):
+        return
+    points = cmap.points()
+    messages = {str(p["message"]) for p in points}
+    if len(messages) == 1:
+        raise InputError(f"--sweep: {messages.pop()}")
+    listed = "; ".join(f"{key}={p['value']:g}: {p['message']}" for p in points[:3])
+    more = f"; and {len(points) - 3} more" if len(points) > 3 else ""
+    raise InputError(f"--sweep: no value of {key} fits the model: {listed}{more}")
+
+
 def _print_sweep(result: ControllabilitySweep, pairs: list[int] | None) -> None:
-    """Rich table of a controllability map: one row per (parameter value, tip mass)."""
+    """Rich table of a controllability map: one row per (parameter value, tip mass); an
+    infeasible value gets one row saying so and why, and a summary line counts them."""
+    import numpy as np
+
     table = Table(title=f"state / output controllability index over {result.parameter}")
     table.add_column(str(result.parameter))
     table.add_column("tip mass x")
@@ -248,7 +265,11 @@ def _print_sweep(result: ControllabilitySweep, pairs: list[int] | None) -> None:
     for p in shown:
         table.add_column(f"pair {p} state")
         table.add_column(f"pair {p} output")
-    for i, v in enumerate(result.values):
+    for i, (v, point) in enumerate(zip(result.values, result.points(), strict=True)):
+        if not point["feasible"]:
+            why = f"infeasible ({point['reason']}): {point['message']}"
+            table.add_row(f"{v:g}", "-", why, *["-"] * (2 * len(shown) - 1))
+            continue
         for k, s in enumerate(result.tip_mass_scale):
             cells = []
             for p in shown:
@@ -256,3 +277,8 @@ def _print_sweep(result: ControllabilitySweep, pairs: list[int] | None) -> None:
                 cells.append(f"{result.output_index[i, k, p - 1]:.4g}")
             table.add_row(f"{v:g}", f"{s:g}", *cells)
     table.print()
+    n_bad = int(np.count_nonzero(~result.feasible))
+    typer.echo(
+        f"{result.values.size} values of {result.parameter}: "
+        f"{result.values.size - n_bad} computed, {n_bad} infeasible"
+    )

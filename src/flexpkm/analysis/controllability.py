@@ -22,13 +22,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from flexpkm._validation import check_array, check_real, readonly
-from flexpkm.errors import InputError
+from flexpkm.errors import FlexpkmError, InputError, ModelFileError
 from flexpkm.models import with_overrides
 from flexpkm.models.smartlink import SmartLinkModel
 from flexpkm.piezo import SmartLink, check_tip_mass_scales, tip_mass_family
 from flexpkm.systems.gramians import controllability_gramian, controllability_index
 
 __all__ = [
+    "INFEASIBLE_REASONS",
     "ControllabilitySweep",
     "SmartLinkStudy",
     "controllability_sweep",
@@ -36,6 +37,15 @@ __all__ = [
     "smartlink_output_matrix",
     "smartlink_study",
 ]
+
+
+#: Why a value of a controllability map was not computed (the codes of ``reasons``, named
+#: as :data:`flexpkm.sweep.STATUS` names them).
+INFEASIBLE_REASONS = {
+    "invalid_model": "the model file rejects the value (overlapping PZT pairs, a point "
+    "beyond the beam, a non-positive dimension)",
+    "analysis_failed": "the smart link at that value could not be analysed",
+}
 
 
 def smartlink_output_matrix(link: SmartLink, position: float | None = None) -> NDArray[Any]:
@@ -136,6 +146,10 @@ class ControllabilitySweep:
         Gramian horizon [s] (inf: infinite horizon).
     position : float
         Output point of eq. (4.20) [m].
+    reasons : tuple of str
+        Per value, ``""`` where the map was computed, else why not as
+        ``"code: message"`` with a code of :data:`INFEASIBLE_REASONS` (its indices and
+        frequencies are NaN).  ``()`` means every value was computed.
 
     References
     ----------
@@ -152,9 +166,36 @@ class ControllabilitySweep:
     omega: NDArray[np.float64]
     horizon: float
     position: float
+    reasons: tuple[str, ...] = ()
+
+    @property
+    def feasible(self) -> NDArray[np.bool_]:
+        """Whether the map was computed at each value, shape ``(n_values,)``."""
+        if not self.reasons:
+            return readonly(np.ones(self.values.size, dtype=bool))
+        return readonly(np.array([not r for r in self.reasons], dtype=bool))
+
+    def points(self) -> list[dict[str, Any]]:
+        """One record per value: ``{"value", "feasible", "reason", "message"}`` (the reason
+        code and the model's message ``None`` where computed)."""
+        out = []
+        for v, ok, r in zip(
+            self.values, self.feasible, self.reasons or [""] * self.values.size, strict=True
+        ):
+            code, _, msg = r.partition(": ")
+            out.append(
+                {
+                    "value": float(v),
+                    "feasible": bool(ok),
+                    "reason": code or None,
+                    "message": msg or None,
+                }
+            )
+        return out
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready data."""
+        """JSON-ready data (NaN where a value was infeasible: ``null`` in the CLI's JSON)."""
+        n_bad = int(np.count_nonzero(~self.feasible))
         return {
             "tip_mass_scale": self.tip_mass_scale.tolist(),
             "parameter": self.parameter,
@@ -166,6 +207,9 @@ class ControllabilitySweep:
             "natural_freq_hz": (self.omega / (2 * np.pi)).tolist(),
             "horizon_s": self.horizon,
             "position_m": self.position,
+            "n_values": int(self.values.size),
+            "n_infeasible": n_bad,
+            "feasibility": self.points(),
         }
 
     def plot(self, ax: Any = None, *, kind: str = "state") -> Any:
@@ -215,6 +259,11 @@ def controllability_sweep(
     Returns
     -------
     ControllabilitySweep
+        A value of ``parameter`` the model rejects (a PZT pair overlapping its neighbour,
+        a point beyond the beam, a non-positive dimension: ``invalid_model``) or whose
+        link cannot be analysed (``analysis_failed``) is recorded as infeasible in
+        ``reasons``, with NaN indices, as :func:`flexpkm.sweep.run_sweep` records a point;
+        the other values are computed as if alone.
 
     References
     ----------
@@ -234,15 +283,27 @@ def controllability_sweep(
         raise InputError("values must hold at least one value")
     base = model
     n_pairs = len(base.pzt)
-    st = np.zeros((len(vals), scales.size, n_pairs))
-    ou = np.zeros_like(st)
-    st_all = np.zeros((len(vals), scales.size))
-    ou_all = np.zeros_like(st_all)
-    om = np.zeros((len(vals), scales.size, n_modes))
+    st = np.full((len(vals), scales.size, n_pairs), np.nan)
+    ou = np.full_like(st, np.nan)
+    st_all = np.full((len(vals), scales.size), np.nan)
+    ou_all = np.full_like(st_all, np.nan)
+    om = np.full((len(vals), scales.size, n_modes), np.nan)
     pos_used = t_used = math.nan
+    reasons = [""] * len(vals)
     for iv, val in enumerate(vals):
-        mdl = base if parameter is None else with_overrides(base, {parameter: val})
-        links = tip_mass_family(mdl, scales, n_modes=n_modes, uniform=uniform)
+        if parameter is None:
+            links = tip_mass_family(base, scales, n_modes=n_modes, uniform=uniform)
+        else:
+            try:
+                mdl = with_overrides(base, {parameter: val})
+            except ModelFileError as exc:
+                reasons[iv] = f"invalid_model: {exc}"
+                continue
+            try:
+                links = tip_mass_family(mdl, scales, n_modes=n_modes, uniform=uniform)
+            except FlexpkmError as exc:
+                reasons[iv] = f"analysis_failed: {exc}"
+                continue
         st[iv], ou[iv], st_all[iv], ou_all[iv] = _link_indices(links, horizon, position)
         om[iv] = np.stack([lk.omega for lk in links])
         pos_used = links[0].output_position if position is None else float(position)
@@ -258,6 +319,7 @@ def controllability_sweep(
         omega=readonly(om),
         horizon=t_used,
         position=pos_used,
+        reasons=tuple(reasons) if any(reasons) else (),
     )
 
 

@@ -130,7 +130,8 @@ def plot_controllability(sweep: Any, ax: Any = None, *, kind: str = "state") -> 
     """Controllability index of each pair versus tip mass (Fig. 4.8); returns the axes.
 
     For a parameter map (``sweep.parameter`` swept over several ``values``) the indices are
-    drawn versus the parameter instead, one curve per pair and tip mass.
+    drawn versus the parameter instead, one curve per pair and tip mass; a value the model
+    rejected (``sweep.feasible`` False) is a dotted vertical line.
     """
     if ax is None:
         _, ax = new_figure()
@@ -145,6 +146,8 @@ def plot_controllability(sweep: Any, ax: Any = None, *, kind: str = "state") -> 
                     ms=3,
                     label=f"pair {j + 1}, tip x{scale:g}",
                 )
+        for k, v in enumerate(sweep.values[~sweep.feasible]):  # recorded, not computed
+            ax.axvline(v, color="0.5", ls=":", lw=1.0, label="infeasible" if k == 0 else None)
         ax.set_xlabel(f"{sweep.parameter} [SI]")
     else:
         for j in range(idx.shape[-1]):

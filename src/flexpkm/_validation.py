@@ -12,8 +12,24 @@ from numpy.typing import ArrayLike, NDArray
 from flexpkm.errors import InputError
 
 
-def _describe(value: Any) -> str:
-    text = repr(value)
+def _plain(value: Any) -> Any:
+    """numpy scalars and arrays (also inside tuples and lists) as Python numbers and lists."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, tuple):
+        return tuple(_plain(v) for v in value)
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    return value
+
+
+def describe(value: Any) -> str:
+    """``value`` as an error message shows it: numbers and arrays plainly (``-222.63``,
+    ``[1.0, 2.0]``, never ``np.float64(-222.63)`` or ``array([...])``), strings quoted, at
+    most 60 characters (issue 15 item 8)."""
+    text = repr(_plain(value))
     return text if len(text) <= 60 else text[:57] + "..."
 
 
@@ -46,7 +62,7 @@ def check_real(
         With a message such as ``"mass_ratio must be >= 0, got -0.3"``.
     """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InputError(f"{name} must be a real number, got {_describe(value)}")
+        raise InputError(f"{name} must be a real number, got {describe(value)}")
     x = float(value)
     if math.isnan(x) or (math.isinf(x) and not (allow_inf and x > 0)):
         raise InputError(f"{name} must be a finite number, got {x!r}")
@@ -70,7 +86,7 @@ def check_nonnegative(name: str, value: Any, *, allow_inf: bool = False) -> floa
 def check_int(name: str, value: Any, *, lo: int | None = None, hi: int | None = None) -> int:
     """Check that ``value`` is an integer in ``[lo, hi]``."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise InputError(f"{name} must be an integer, got {_describe(value)}")
+        raise InputError(f"{name} must be an integer, got {describe(value)}")
     i = int(value)
     if lo is not None and i < lo:
         raise InputError(f"{name} must be >= {lo}, got {i}")
@@ -98,7 +114,7 @@ def check_array(
     try:
         arr: NDArray[Any] = np.array(value, dtype=dtype, copy=True)
     except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be an array of numbers, got {_describe(value)}") from exc
+        raise InputError(f"{name} must be an array of numbers, got {describe(value)}") from exc
     if ndim is not None and arr.ndim != ndim:
         raise InputError(f"{name} must have {ndim} dimension(s), got shape {arr.shape}")
     if shape is not None and (
@@ -112,13 +128,15 @@ def check_array(
         if allow_inf:
             bad |= np.isneginf(arr)
         if np.any(bad):
-            raise InputError(f"{name} must contain only finite numbers, got {arr[bad].flat[0]!r}")
+            raise InputError(
+                f"{name} must contain only finite numbers, got {describe(arr[bad].flat[0])}"
+            )
         if lo is not None:
             low = arr <= lo if lo_open else arr < lo
             if np.any(low):
                 raise InputError(
                     f"{name} must be {'>' if lo_open else '>='} {lo:g} everywhere, "
-                    f"got {arr[low].flat[0]!r}"
+                    f"got {describe(arr[low].flat[0])}"
                 )
     arr.setflags(write=False)
     return arr
@@ -128,7 +146,7 @@ def check_choice(name: str, value: Any, choices: Iterable[str]) -> str:
     """Check that ``value`` is one of ``choices`` (strings)."""
     options = list(choices)
     if not isinstance(value, str) or value not in options:
-        raise InputError(f"{name} must be one of {', '.join(options)}; got {_describe(value)}")
+        raise InputError(f"{name} must be one of {', '.join(options)}; got {describe(value)}")
     return value
 
 

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_real, readonly
+from flexpkm._validation import check_array, check_real, describe, readonly
 from flexpkm.errors import FlexpkmError, InputError, ModelFileError
 from flexpkm.models import with_overrides
 from flexpkm.models.smartlink import SmartLinkModel
@@ -424,7 +424,7 @@ def smartlink_study(
     sel = tuple(range(1, n_pairs + 1)) if pairs is None else tuple(pairs)
     for p in sel:
         if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or not 1 <= p <= n_pairs:
-            raise InputError(f"pair must be an integer in 1..{n_pairs}, got {p!r}")
+            raise InputError(f"pair must be an integer in 1..{n_pairs}, got {describe(p)}")
     links = tip_mass_family(mdl, scales, n_modes=n_modes, uniform=uniform)
     st, ou, _, _ = _link_indices(links, horizon, position)
     idx = [p - 1 for p in sel]

@@ -34,7 +34,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_positive, check_real, readonly
+from flexpkm._validation import check_array, check_positive, check_real, describe, readonly
 from flexpkm.analysis.modal import ModalResult
 from flexpkm.errors import InputError
 from flexpkm.fem.assembly import FEModel
@@ -247,7 +247,7 @@ def _selection(fe: FEModel, point: str, rotations: bool) -> tuple[sp.csr_matrix,
     if not isinstance(rotations, bool | np.bool_):
         raise InputError(f"rotations must be True or False, got {rotations!r}")
     if not isinstance(point, str):
-        raise InputError(f"point must be an output-point name (str), got {point!r}")
+        raise InputError(f"point must be an output-point name (str), got {describe(point)}")
     nd = 6 if rotations else 3
     return fe.point_matrix(point, dofs=nd), _LABELS[:nd]
 
@@ -690,7 +690,7 @@ def min_dynamic_stiffness_exact(
     lo, hi = float(b[0]), float(b[1])
     if not hi > lo:
         raise InputError(
-            f"band must be (omega_lo, omega_hi) with omega_lo < omega_hi, got {band!r}"
+            f"band must be (omega_lo, omega_hi) with omega_lo < omega_hi, got {describe(band)}"
         )
     ng = check_int("n_grid", n_grid, lo=2)
     tol = check_positive("xtol", xtol)

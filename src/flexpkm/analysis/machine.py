@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_int, readonly
+from flexpkm._validation import check_array, check_int, describe, readonly
 from flexpkm.analysis.dynamic_stiffness import FRFResult, frf_modal
 from flexpkm.analysis.modal import modal_analysis
 from flexpkm.errors import InputError
@@ -84,7 +84,7 @@ class ConfigurationFRFs:
         translations); a frequency within ``rtol`` (relative) of the previous one is dropped.
         """
         if not 0 <= k < len(self.frfs):
-            raise InputError(f"k must be in 0..{len(self.frfs) - 1}, got {k!r}")
+            raise InputError(f"k must be in 0..{len(self.frfs) - 1}, got {describe(k)}")
         f = np.asarray(self.frfs[k].modes_hz)
         keep = np.concatenate([[True], np.diff(f) > rtol * f[1:]])
         return readonly(f[keep].copy())

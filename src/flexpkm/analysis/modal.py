@@ -26,7 +26,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_choice, check_int, check_real, readonly
+from flexpkm._validation import check_array, check_choice, check_int, check_real, describe, readonly
 from flexpkm.errors import ConvergenceError, InputError, RootCountError
 from flexpkm.fem.assembly import FEModel
 
@@ -299,7 +299,7 @@ class ModalResult:
     def nodal_displacements(self, mode: int) -> Array:
         """Translations of every mesh node in flexible mode ``mode``, ``(3, n_mesh_nodes)`` [-]."""
         if not 0 <= mode < self.n_modes:
-            raise InputError(f"mode must be in 0..{self.n_modes - 1}, got {mode!r}")
+            raise InputError(f"mode must be in 0..{self.n_modes - 1}, got {describe(mode)}")
         u = self.fe.expand(self.shapes[:, [mode]])[: 6 * self.fe.n_mesh_nodes, 0]
         return readonly(u.reshape(-1, 6)[:, :3].T.copy())
 
@@ -344,10 +344,12 @@ def _damping(omega: Array, zeta: Any, rayleigh: tuple[float, float] | None, defa
         raise InputError("give either zeta or rayleigh, not both")
     if rayleigh is not None:
         if len(rayleigh) != 2:
-            raise InputError(f"rayleigh must be (alpha, beta), got {rayleigh!r}")
+            raise InputError(f"rayleigh must be (alpha, beta), got {describe(rayleigh)}")
         alpha, beta = (float(v) for v in rayleigh)
         if alpha < 0 or beta < 0 or not np.isfinite(alpha + beta):
-            raise InputError(f"rayleigh (alpha, beta) must be finite and >= 0, got {rayleigh!r}")
+            raise InputError(
+                f"rayleigh (alpha, beta) must be finite and >= 0, got {describe(rayleigh)}"
+            )
         with np.errstate(divide="ignore"):
             z = alpha / (2.0 * omega) + beta * omega / 2.0
         return readonly(z)
@@ -364,7 +366,7 @@ def _damping(omega: Array, zeta: Any, rayleigh: tuple[float, float] | None, defa
     else:
         raise InputError(f"zeta must be a scalar or a 1-D list, got shape {z.shape}")
     if np.any(out >= 1.0):
-        raise InputError(f"zeta must be < 1, got {out.max()!r}")
+        raise InputError(f"zeta must be < 1, got {describe(out.max())}")
     return readonly(out)
 
 

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_int, check_nonnegative, readonly
+from flexpkm._validation import check_array, check_int, check_nonnegative, describe, readonly
 from flexpkm.analysis.dynamic_stiffness import min_dynamic_stiffness_exact
 from flexpkm.analysis.modal import modal_analysis
 from flexpkm.errors import ConfigurationError, ConvergenceError, InputError
@@ -291,7 +291,9 @@ class RollStudy:
         frequencies), ``objective``.
         """
         if not 0 <= branch < len(self.branches):
-            raise InputError(f"branch must be in 0..{len(self.branches) - 1}, got {branch!r}")
+            raise InputError(
+                f"branch must be in 0..{len(self.branches) - 1}, got {describe(branch)}"
+            )
         ok = self.feasible[branch]
         if not ok.any():
             return {}

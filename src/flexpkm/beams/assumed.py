@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from flexpkm._validation import check_int, readonly
+from flexpkm._validation import check_int, describe, readonly
 from flexpkm.beams.beam import Beam, Segment
 from flexpkm.beams.modes import BeamModes
 from flexpkm.errors import InputError
@@ -335,7 +335,7 @@ def geometric_stiffness(
     else:
         value = float(axial_force)
         if not math.isfinite(value):
-            raise InputError(f"axial_force must be finite, got {axial_force!r}")
+            raise InputError(f"axial_force must be finite, got {describe(axial_force)}")
 
         def force(x: Array) -> Array:
             return np.full(x.shape, value)

@@ -42,7 +42,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_int, check_nonnegative, check_positive, readonly
+from flexpkm._validation import (
+    check_array,
+    check_int,
+    check_nonnegative,
+    check_positive,
+    describe,
+    readonly,
+)
 from flexpkm.beams._dsm import assemble, clamped_count, negative_count, segment_dsm_terms
 from flexpkm.beams._special import KRYLOV_MAX, basis, exp_basis
 from flexpkm.beams.beam import Beam, EndCondition, Segment
@@ -534,7 +541,8 @@ def shape_sweep(
         if np.any(bad):
             q = int(np.flatnonzero(bad)[0])
             raise RootCountError(
-                f"{name}: root beta L = {roots[q]!r} at mass ratio {rr[q]!r} was meant to be "
+                f"{name}: root beta L = {describe(roots[q])} at mass ratio {describe(rr[q])} "
+                "was meant to be "
                 f"mode {kk[q]} but the Wittrick–Williams count gives {below[q]} below and "
                 f"{above[q]} above"
             )

@@ -47,7 +47,7 @@ import numpy as np
 import scipy.signal as sig
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_int, check_real, readonly
+from flexpkm._validation import check_array, check_int, check_real, describe, readonly
 from flexpkm.control.discrete import bessel_filter
 from flexpkm.control.robust import RobustDesign
 from flexpkm.control.sampled import BAND_RATIO, SampledLoop
@@ -106,16 +106,16 @@ class MimoSet:
                 "a MIMO smart-link set needs a clamped base (base.condition = 'fixed')"
             )
         if not self.pairs or len(set(self.pairs)) != len(self.pairs):
-            raise InputError(f"pairs must be distinct pair numbers, got {self.pairs!r}")
+            raise InputError(f"pairs must be distinct pair numbers, got {describe(self.pairs)}")
         for p in self.pairs:
             check_int("pairs[i]", p, lo=1, hi=len(self.model.pzt))
         lo, hi = (check_real("scale_range", v, lo=0.0) for v in self.scale_range)
         if hi < lo:
-            raise InputError(f"scale_range must be (lo, hi), got {self.scale_range!r}")
+            raise InputError(f"scale_range must be (lo, hi), got {describe(self.scale_range)}")
         zl, zh = (check_real("zeta_range", v, lo=0.0, lo_open=True, hi=1.0, hi_open=True)
                   for v in self.zeta_range)  # fmt: skip
         if zh < zl:
-            raise InputError(f"zeta_range must be (lo, hi), got {self.zeta_range!r}")
+            raise InputError(f"zeta_range must be (lo, hi), got {describe(self.zeta_range)}")
         check_int("n_modes", self.n_modes, lo=1, hi=40)
 
     @property

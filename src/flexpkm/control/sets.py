@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_int, check_real, readonly
+from flexpkm._validation import check_array, check_int, check_real, describe, readonly
 from flexpkm.errors import InputError, ModelFileError
 from flexpkm.models.smartlink import SmartLinkModel
 from flexpkm.systems import ModalFamily
@@ -454,7 +454,9 @@ class TipMassSet(PlantSet):
         n = check_int("n_modes", n_modes, lo=1, hi=40)
         sc = check_tip_mass_scales(list(scale_range), "scale_range")
         if sc.size != 2 or sc[1] < sc[0]:
-            raise InputError(f"scale_range must be (lo, hi) with lo <= hi, got {scale_range!r}")
+            raise InputError(
+                f"scale_range must be (lo, hi) with lo <= hi, got {describe(scale_range)}"
+            )
         zr = _zeta_ranges(zeta_range, n)
         s0 = check_real("nominal_scale", nominal_scale, lo=float(sc[0]), hi=float(sc[1]))
         z0 = np.clip(np.asarray(modal_zeta(model, n)), zr[:, 0], zr[:, 1])

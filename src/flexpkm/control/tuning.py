@@ -28,6 +28,7 @@ from flexpkm._validation import (
     check_int,
     check_positive,
     check_real,
+    describe,
 )
 from flexpkm.control.irc import SCHEMES
 from flexpkm.errors import InputError
@@ -52,13 +53,15 @@ def check_target_modes(
     reported twice; it is a typo, not a design choice.
     """
     if isinstance(target_modes, (str, bytes)) or not isinstance(target_modes, Sequence):
-        raise InputError(f"{name} must be a sequence of mode numbers, got {target_modes!r}")
+        raise InputError(f"{name} must be a sequence of mode numbers, got {describe(target_modes)}")
     targets = tuple(check_int(f"{name}[i]", t, lo=1, hi=n_modes) for t in target_modes)
     if not targets:
         raise InputError(f"{name} must name at least one mode")
     dup = sorted({t for t in targets if targets.count(t) > 1})
     if dup:
-        raise InputError(f"{name} must be distinct modes, got {list(targets)} ({dup[0]} repeated)")
+        raise InputError(
+            f"{name} must be distinct modes, got {describe(list(targets))} ({dup[0]} repeated)"
+        )
     return targets
 
 

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from flexpkm._validation import check_nonnegative, readonly
+from flexpkm._validation import check_nonnegative, describe, readonly
 from flexpkm.beams import (
     SHAPES,
     Beam,
@@ -79,7 +79,7 @@ class ShapeChoice:
         ):
             raise InputError(
                 f"mode number of {self.family!r} must be an integer 1..{MAX_MODE_NUMBER}, "
-                f"got {self.mode!r}"
+                f"got {describe(self.mode)}"
             )
         object.__setattr__(self, "mode", int(self.mode))
 

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, readonly
+from flexpkm._validation import check_array, describe, readonly
 from flexpkm.errors import InputError
 
 Array = NDArray[np.float64]
@@ -39,11 +39,11 @@ def _times(name: str, t: ArrayLike) -> Array:
     if np.any(np.diff(ta) <= 0):
         k = int(np.flatnonzero(np.diff(ta) <= 0)[0])
         raise InputError(
-            f"{name} must increase strictly, but sample {k + 2} ({ta[k + 1]!r} s) does not "
-            f"follow sample {k + 1} ({ta[k]!r} s)"
+            f"{name} must increase strictly, but sample {k + 2} ({describe(ta[k + 1])} s) does not "
+            f"follow sample {k + 1} ({describe(ta[k])} s)"
         )
     if ta[0] > 0.0:
-        raise InputError(f"{name} must start at or before t = 0, got {ta[0]!r} s")
+        raise InputError(f"{name} must start at or before t = 0, got {describe(ta[0])} s")
     return ta
 
 
@@ -90,7 +90,7 @@ class ToolForce:
         f = check_array("force", force, shape=(3,))
         t0 = float(t_on)
         if not math.isfinite(t0) or t0 < 0:
-            raise InputError(f"t_on must be >= 0, got {t_on!r}")
+            raise InputError(f"t_on must be >= 0, got {describe(t_on)}")
         if t0 == 0.0:
             return cls(np.array([0.0, 1.0]), np.column_stack((f, f)))
         return cls(np.array([0.0, t0, t0 * (1 + 1e-12)]), np.column_stack((0 * f, 0 * f, f)))
@@ -252,7 +252,7 @@ def read_trajectory_csv(path: str | Path, actuated_names: tuple[str, ...]) -> Ac
         k = int(bad[0])
         raise InputError(
             f"trajectory file {str(path)!r}: time must increase strictly, but line {k + 3} "
-            f"(t = {t[k + 1]!r} s) does not follow line {k + 2} (t = {t[k]!r} s)"
+            f"(t = {describe(t[k + 1])} s) does not follow line {k + 2} (t = {describe(t[k])} s)"
         )
     q = np.array([data[:, c] * s for c, s in zip(cols, scale, strict=True)])
     return ActuatorTrajectory(readonly(t.copy()), readonly(q))

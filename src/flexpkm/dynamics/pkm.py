@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_nonnegative, readonly
+from flexpkm._validation import check_nonnegative, describe, readonly
 from flexpkm.beams import LinkProperties
 from flexpkm.dynamics.basis import LinkBasis, ShapeSpec, link_basis
 from flexpkm.errors import ConfigurationError, ConvergenceError, InputError
@@ -780,7 +780,7 @@ def pkm_dynamics(
         r, mp = model.mass_ratio, model.masses.platform_spindle
     z = check_nonnegative("zeta", zeta)
     if z >= 1.0:
-        raise InputError(f"zeta must be < 1, got {zeta!r}")
+        raise InputError(f"zeta must be < 1, got {describe(zeta)}")
     ca = check_nonnegative("actuator_damping", actuator_damping)
     cr = check_nonnegative("revolute_damping", revolute_damping)
     cfg = configuration_or_first(model, config, joints=joints, pose=pose)

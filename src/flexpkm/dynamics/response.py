@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from flexpkm._validation import check_positive, readonly
+from flexpkm._validation import check_positive, describe, readonly
 from flexpkm.errors import InputError
 
 Array = NDArray[np.float64]
@@ -29,7 +29,7 @@ def time_grid(t_end: float, dt: float) -> Array:
     te = check_positive("t_end", t_end)
     h = check_positive("dt", dt)
     if h > te:
-        raise InputError(f"dt must be <= t_end ({te!r} s), got {dt!r}")
+        raise InputError(f"dt must be <= t_end ({describe(te)} s), got {describe(dt)}")
     n = math.floor(te / h * (1.0 + 1e-9)) + 1
     if n > MAX_SAMPLES:
         raise InputError(f"t_end / dt gives {n} samples, more than {MAX_SAMPLES}")

@@ -38,7 +38,7 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from flexpkm._validation import check_choice, check_int, check_positive, readonly
+from flexpkm._validation import check_choice, check_int, check_positive, describe, readonly
 from flexpkm.dynamics._native import KERNELS
 from flexpkm.dynamics._reduced import Reduced
 from flexpkm.dynamics.inputs import ActuatorForces, ActuatorTrajectory, ToolForce, ToolImpulse
@@ -98,7 +98,7 @@ class IntegrationOptions:
         check_choice("method", self.method, METHODS)
         r = check_positive("rtol", self.rtol)
         if r >= 1e-2 or r < 1e-14:
-            raise InputError(f"rtol must lie in [1e-14, 1e-2), got {self.rtol!r}")
+            raise InputError(f"rtol must lie in [1e-14, 1e-2), got {describe(self.rtol)}")
         if self.atol is not None:
             check_positive("atol", self.atol)
         if not isinstance(self.modal_frame, bool):

@@ -65,7 +65,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from flexpkm._validation import check_int, check_real, readonly
+from flexpkm._validation import check_int, check_real, describe, readonly
 from flexpkm.ema._adapters import mac
 from flexpkm.ema.records import FRF_FORMS, Channel, FRFData, ModalTable
 from flexpkm.errors import InputError
@@ -808,7 +808,7 @@ def identify_modes(
     if not isinstance(frf, FRFData):
         raise InputError(f"frf must be FRFData, got {type(frf).__name__}")
     if not (isinstance(band, (tuple, list)) and len(band) == 2):
-        raise InputError(f"band must be (omega_lo, omega_hi) [rad/s], got {band!r}")
+        raise InputError(f"band must be (omega_lo, omega_hi) [rad/s], got {describe(band)}")
     lo = check_real("band[0]", band[0], lo=0.0)
     hi = check_real("band[1]", band[1], lo=0.0, lo_open=True)
     data = frf.band(lo, hi)

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_choice, readonly
+from flexpkm._validation import check_choice, describe, readonly
 from flexpkm.errors import InputError
 
 __all__ = [
@@ -108,7 +108,9 @@ class Channel:
             or not math.isfinite(float(cal))
             or float(cal) == 0.0
         ):
-            raise InputError(f"channel calibration must be a finite non-zero number, got {cal!r}")
+            raise InputError(
+                f"channel calibration must be a finite non-zero number, got {describe(cal)}"
+            )
         object.__setattr__(self, "node", int(self.node))
         object.__setattr__(self, "direction", int(self.direction))
         object.__setattr__(self, "calibration", float(cal))
@@ -219,11 +221,11 @@ class TimeRecords:
         chans = _channels("channels", channels, arr.shape[0], where)
         _finite_or_raise(arr, "time data", source, [c.label for c in chans], "channel")
         if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)):
-            raise InputError(f"{where}dt must be a number, got {dt!r}")
+            raise InputError(f"{where}dt must be a number, got {describe(dt)}")
         if not (math.isfinite(float(dt)) and float(dt) > 0):
-            raise InputError(f"{where}dt must be a finite number > 0 [s], got {dt!r}")
+            raise InputError(f"{where}dt must be a finite number > 0 [s], got {describe(dt)}")
         if not math.isfinite(float(t0)):
-            raise InputError(f"{where}t0 must be finite, got {t0!r}")
+            raise InputError(f"{where}t0 must be finite, got {describe(t0)}")
         object.__setattr__(self, "data", readonly(arr))
         object.__setattr__(self, "dt", float(dt))
         object.__setattr__(self, "channels", chans)

@@ -48,7 +48,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_int, check_nonnegative, check_positive, check_real, readonly
+from flexpkm._validation import (
+    check_int,
+    check_nonnegative,
+    check_positive,
+    check_real,
+    describe,
+    readonly,
+)
 from flexpkm.ema._adapters import (
     ModalSystem,
     OutputPoint,
@@ -586,7 +593,7 @@ def simulate_smartlink_test(
     floor = check_nonnegative("noise_floor", noise_floor)
     force_noise = check_nonnegative("force_noise", force_noise)
     if not (isinstance(band, (tuple, list)) and len(band) == 2):
-        raise InputError(f"band must be (omega_start, omega_stop) [rad/s], got {band!r}")
+        raise InputError(f"band must be (omega_start, omega_stop) [rad/s], got {describe(band)}")
     w0 = check_real("band[0]", band[0], lo=0.0)
     w1 = check_real("band[1]", band[1], lo=w0, lo_open=True, hi=np.pi * fs, hi_open=True)
     truth = setup.predict(model)

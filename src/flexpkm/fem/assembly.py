@@ -29,7 +29,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import readonly
+from flexpkm._validation import describe, readonly
 from flexpkm.errors import InputError
 from flexpkm.fem.constraints import Constraints, reduce, skew
 from flexpkm.fem.elements import (
@@ -220,7 +220,7 @@ class FEModel:
         pt = self.frame.output(name)
         nd = pt.dofs if dofs is None else dofs
         if nd not in (3, 6):
-            raise InputError(f"dofs must be 3 or 6, got {nd!r}")
+            raise InputError(f"dofs must be 3 or 6, got {describe(nd)}")
         rows = [self.dof_index(pt.node, d) for d in DOF_NAMES[:nd]]
         out: Sparse = sp.csr_matrix(self.T[rows, :])
         return out

@@ -22,7 +22,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_choice, check_int, check_nonnegative, readonly
+from flexpkm._validation import (
+    check_array,
+    check_choice,
+    check_int,
+    check_nonnegative,
+    describe,
+    readonly,
+)
 from flexpkm.errors import InputError
 from flexpkm.fem.sections import Material, Section
 
@@ -439,7 +446,7 @@ class Frame:
         if isinstance(self.zeta, (int, float)):
             z = float(self.zeta)
             if not 0.0 <= z < 1.0:
-                raise InputError(f"zeta must be in [0, 1), got {z!r}")
+                raise InputError(f"zeta must be in [0, 1), got {describe(z)}")
             object.__setattr__(self, "zeta", z)
         else:
             zz = check_array("zeta", self.zeta, ndim=1, lo=0.0)

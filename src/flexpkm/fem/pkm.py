@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_choice, check_int, readonly
+from flexpkm._validation import check_choice, check_int, describe, readonly
 from flexpkm.errors import ConfigurationError, InputError
 from flexpkm.fem.frame import Element, Frame, Joint, OutputPoint, PointMass, RigidLink, Support
 from flexpkm.fem.sections import Material, Section, circular_tube, rectangle, solid_circle
@@ -424,7 +424,7 @@ def link_mass_ratio_model(model: PKMModel, mass_ratio: float) -> PKMModel:
     """
     r = float(mass_ratio)
     if not math.isfinite(r) or r < 0:
-        raise InputError(f"mass_ratio must be >= 0, got {mass_ratio!r}")
+        raise InputError(f"mass_ratio must be >= 0, got {describe(mass_ratio)}")
     masses = model.masses.model_copy(
         update={"platform_spindle": r * model.n_chains * model.link_mass}
     )

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from flexpkm._validation import check_choice, check_positive, check_real
+from flexpkm._validation import check_choice, check_positive, check_real, describe
 from flexpkm.errors import InputError
 
 __all__ = [
@@ -188,7 +188,9 @@ def circular_tube(outer_diameter: float, inner_diameter: float) -> Section:
     do = check_positive("outer_diameter", outer_diameter)
     di = check_real("inner_diameter", inner_diameter, lo=0.0)
     if di >= do:
-        raise InputError(f"inner_diameter must be < outer_diameter ({do!r}), got {di!r}")
+        raise InputError(
+            f"inner_diameter must be < outer_diameter ({describe(do)}), got {describe(di)}"
+        )
     if di == 0.0:
         return solid_circle(do)
     area = math.pi / 4.0 * (do**2 - di**2)

@@ -21,7 +21,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from flexpkm._validation import readonly
+from flexpkm._validation import describe, readonly
 from flexpkm.errors import InputError
 
 Array = NDArray[np.float64]
@@ -58,17 +58,17 @@ def _cross(a: Array, b: Array) -> Array:
 def _unit(name: str, v: Any) -> Array:
     a = np.asarray(v, dtype=float)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise InputError(f"{name} must be 3 finite numbers, got {v!r}")
+        raise InputError(f"{name} must be 3 finite numbers, got {describe(v)}")
     n = float(np.linalg.norm(a))
     if n < 1e-12:
-        raise InputError(f"{name} must be a non-zero vector, got {v!r}")
+        raise InputError(f"{name} must be a non-zero vector, got {describe(v)}")
     return a / n
 
 
 def _vec3(name: str, v: Any) -> Array:
     a = np.asarray(v, dtype=float)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise InputError(f"{name} must be 3 finite numbers, got {v!r}")
+        raise InputError(f"{name} must be 3 finite numbers, got {describe(v)}")
     return a
 
 

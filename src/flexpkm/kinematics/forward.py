@@ -18,6 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from flexpkm._validation import describe
 from flexpkm.errors import ConfigurationError, ConvergenceError, InputError
 from flexpkm.kinematics._numerics import check_limits as _check_limits
 from flexpkm.kinematics._numerics import singular_values
@@ -102,7 +103,7 @@ def forward_kinematics(
     if qa.shape != (machine.n_actuated,) or not np.all(np.isfinite(qa)):
         raise InputError(
             f"actuated must be {machine.n_actuated} finite joint values "
-            f"({', '.join(machine.actuated_names)}), got {actuated!r}"
+            f"({', '.join(machine.actuated_names)}), got {describe(actuated)}"
         )
     x0 = as_pose("guess", machine.home if guess is None else guess)
     steps = tuple(int(n) for n in continuation_steps)

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import readonly
+from flexpkm._validation import describe, readonly
 from flexpkm.errors import InputError
 from flexpkm.kinematics.chain import Chain
 from flexpkm.kinematics.closed_form import ClosedFormIK, closed_form_for
@@ -84,7 +84,7 @@ class ParallelMachine:
         )
         object.__setattr__(self, "home", as_pose("home", self.home))
         if len(self.branch) != n or any(b not in (1, -1) for b in self.branch):
-            raise InputError(f"branch must be {n} values of +1/-1, got {self.branch!r}")
+            raise InputError(f"branch must be {n} values of +1/-1, got {describe(self.branch)}")
         for name in (*self.independent, *self.redundant):
             if name not in POSE_NAMES:
                 raise InputError(f"pose coordinate must be one of {POSE_NAMES}, got {name!r}")

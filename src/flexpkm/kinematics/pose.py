@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import readonly
+from flexpkm._validation import describe, readonly
 from flexpkm.errors import InputError
 from flexpkm.kinematics.chain import _cross
 
@@ -125,7 +125,7 @@ def float_array(name: str, value: ArrayLike, expected: str) -> Array:
     try:
         return np.array(value, dtype=float, copy=True)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be {expected}, got {value!r}") from None
+        raise InputError(f"{name} must be {expected}, got {describe(value)}") from None
 
 
 def as_pose(name: str, pose: ArrayLike) -> Array:
@@ -143,7 +143,7 @@ def as_pose(name: str, pose: ArrayLike) -> Array:
     x = float_array(name, pose, "6 finite numbers (x, y, z [m], a, b, c [rad])")
     if x.shape != (6,) or not np.all(np.isfinite(x)):
         raise InputError(
-            f"{name} must be 6 finite numbers (x, y, z [m], a, b, c [rad]), got {pose!r}"
+            f"{name} must be 6 finite numbers (x, y, z [m], a, b, c [rad]), got {describe(pose)}"
         )
     if np.any(np.abs(x) > MAX_POSE_COORDINATE):
         got = ", ".join(f"{v:.6g}" for v in x)
@@ -169,7 +169,7 @@ def pose_from_degrees(pose_deg: ArrayLike) -> Array:
     v = float_array("pose", pose_deg, "6 finite numbers (x, y, z [m], a, b, c [deg])")
     if v.shape != (6,) or not np.all(np.isfinite(v)):
         raise InputError(
-            f"pose must be 6 finite numbers (x, y, z [m], a, b, c [deg]), got {pose_deg!r}"
+            f"pose must be 6 finite numbers (x, y, z [m], a, b, c [deg]), got {describe(pose_deg)}"
         )
     v[3:] = np.deg2rad(v[3:])
     return v

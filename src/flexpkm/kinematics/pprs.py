@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import readonly
+from flexpkm._validation import describe, readonly
 from flexpkm.errors import ConfigurationError, ConvergenceError, InputError
 from flexpkm.kinematics.chain import Chain, Joint, rot_z
 from flexpkm.kinematics.closed_form import ClosedFormIK, register_closed_form
@@ -276,7 +276,8 @@ def machine_from_model(
     )
     if radii.shape != (model.n_chains,) or not np.all(np.isfinite(radii)) or np.any(radii <= 0):
         raise InputError(
-            f"revolute_radii must be {model.n_chains} positive radii, got {revolute_radii!r}"
+            f"revolute_radii must be {model.n_chains} positive radii, "
+            f"got {describe(revolute_radii)}"
         )
     phi_lim = (
         math.radians(kin.link_elevation_range_deg[0]),

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_int, check_positive
+from flexpkm._validation import check_int, check_positive, describe
 from flexpkm.errors import ConfigurationError, ConvergenceError, InputError
 from flexpkm.kinematics.inverse import inverse_kinematics
 from flexpkm.kinematics.machine import JointState, ParallelMachine
@@ -66,7 +66,9 @@ def with_branch(machine: ParallelMachine, branch: Sequence[int]) -> ParallelMach
     """
     b = tuple(int(v) for v in branch)
     if len(b) != machine.n_chains or any(v not in (1, -1) for v in b):
-        raise InputError(f"branch must be {machine.n_chains} values of +1/-1, got {branch!r}")
+        raise InputError(
+            f"branch must be {machine.n_chains} values of +1/-1, got {describe(branch)}"
+        )
     return replace(machine, branch=b)
 
 
@@ -188,7 +190,9 @@ def feasible_roll_intervals(
     x = np.array(as_pose("pose", pose))
     lo, hi = (float(v) for v in roll_range)
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-        raise InputError(f"roll_range must be (lo, hi) with lo < hi [rad], got {roll_range!r}")
+        raise InputError(
+            f"roll_range must be (lo, hi) with lo < hi [rad], got {describe(roll_range)}"
+        )
     n = check_int("n_scan", n_scan, lo=2)
     eps = check_positive("tol", tol)
     c = np.linspace(lo, hi, n)

@@ -27,6 +27,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
+from flexpkm._validation import describe
 from flexpkm.models.base import ModelBase, NonNegative, Positive
 from flexpkm.models.pkm import PKMModel
 from flexpkm.models.smartlink import SmartLinkModel
@@ -108,7 +109,7 @@ class PKMLinkModel(ModelBase):
             if isinstance(zeta, list) and len(set(zeta)) > 1:
                 raise ValueError(
                     f"{key} must be one value (the modal strain-energy rule weights one "
-                    f"damping ratio per part), got {zeta!r}"
+                    f"damping ratio per part), got {describe(zeta)}"
                 )
         if self.element_length > ll:
             raise ValueError(

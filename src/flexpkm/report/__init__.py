@@ -83,6 +83,7 @@ from pathlib import Path
 from typing import Any, Generic, Literal, TypeVar
 
 from flexpkm._io import write_json, write_text
+from flexpkm._validation import describe
 from flexpkm.errors import InputError
 
 __all__ = [
@@ -167,37 +168,45 @@ class Claim:
         if self.kind in ("value", "bound"):
             if isinstance(self.thesis, (str, bytes, tuple, list, bool)):
                 raise InputError(
-                    f"thesis must be a number for a {self.kind} claim, got {self.thesis!r}"
+                    f"thesis must be a number for a {self.kind} claim, got {describe(self.thesis)}"
                 )
             object.__setattr__(self, "thesis", float(self.thesis))
             if self.tolerance is None:
                 raise InputError(f"tolerance must be given for a {self.kind} claim ({self.ref})")
             tol = float(self.tolerance)
             if not math.isfinite(tol) or tol < 0:
-                raise InputError(f"tolerance must be finite and >= 0, got {self.tolerance!r}")
+                raise InputError(
+                    f"tolerance must be finite and >= 0, got {describe(self.tolerance)}"
+                )
             object.__setattr__(self, "tolerance", tol)
             if self.ours is not None:
                 if isinstance(self.ours, (str, tuple, list)):
-                    raise InputError(f"ours must be a number or None, got {self.ours!r}")
+                    raise InputError(f"ours must be a number or None, got {describe(self.ours)}")
                 object.__setattr__(self, "ours", float(self.ours))
             return
         if self.tolerance is not None:
-            raise InputError(f"tolerance is for value and bound claims, got {self.tolerance!r}")
+            raise InputError(
+                f"tolerance is for value and bound claims, got {describe(self.tolerance)}"
+            )
         if self.kind == "trend":
             if not isinstance(self.thesis, str):
-                raise InputError(f"thesis must be the statement (str), got {self.thesis!r}")
+                raise InputError(f"thesis must be the statement (str), got {describe(self.thesis)}")
             if self.ours is not None:
                 if isinstance(self.ours, (str, tuple, list)):
-                    raise InputError(f"ours must be a computed boolean or None, got {self.ours!r}")
+                    raise InputError(
+                        f"ours must be a computed boolean or None, got {describe(self.ours)}"
+                    )
                 object.__setattr__(self, "ours", bool(self.ours))
             return
         # ranking
         if isinstance(self.thesis, str) or not isinstance(self.thesis, (tuple, list)):
-            raise InputError(f"thesis must be a sequence of labels, got {self.thesis!r}")
+            raise InputError(f"thesis must be a sequence of labels, got {describe(self.thesis)}")
         object.__setattr__(self, "thesis", tuple(str(v) for v in self.thesis))
         if self.ours is not None:
             if isinstance(self.ours, str) or not isinstance(self.ours, (tuple, list)):
-                raise InputError(f"ours must be a sequence of labels or None, got {self.ours!r}")
+                raise InputError(
+                    f"ours must be a sequence of labels or None, got {describe(self.ours)}"
+                )
             object.__setattr__(self, "ours", tuple(str(v) for v in self.ours))
 
     # --- the computed status ------------------------------------------------------

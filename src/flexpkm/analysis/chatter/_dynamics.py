@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, readonly
+from flexpkm._validation import check_array, describe, readonly
 from flexpkm.errors import InputError
 from flexpkm.systems import ModalSystem
 
@@ -118,7 +118,7 @@ def check_tool_tip_system(system: Any, *, feedthrough: bool = False) -> ModalSys
         )
     if np.any(system.omega <= 0):
         raise InputError(
-            f"dynamics must have no rigid-body mode (omega > 0), got {system.omega.min()!r}"
+            f"dynamics must have no rigid-body mode (omega > 0), got {describe(system.omega.min())}"
         )
     return system
 
@@ -167,7 +167,7 @@ def tool_tip_system(
         raise InputError(f"direction must have {w.size} entries (one per mode), got {len(dirs)}")
     bad = [d for d in dirs if d not in DIRECTIONS]
     if bad:
-        raise InputError(f"direction entries must be 'x' or 'y', got {bad[0]!r}")
+        raise InputError(f"direction entries must be 'x' or 'y', got {describe(bad[0])}")
     b = np.zeros((w.size, 2))
     for r, d in enumerate(dirs):
         b[r, DIRECTIONS.index(d)] = 1.0 / np.sqrt(m[r])

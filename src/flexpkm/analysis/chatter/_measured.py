@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_nonnegative
+from flexpkm._validation import check_array, check_nonnegative, describe
 from flexpkm.analysis.chatter._dynamics import ToolTipFRF, check_tool_tip_system
 from flexpkm.errors import InputError
 from flexpkm.systems import ModalSystem
@@ -284,7 +284,7 @@ def receptance_fit_error(
     if band is not None:
         lo, hi = (float(v) for v in band)
         if not lo < hi:
-            raise InputError(f"band must be (lo, hi) with lo < hi [rad/s], got {band!r}")
+            raise InputError(f"band must be (lo, hi) with lo < hi [rad/s], got {describe(band)}")
         sel = (w >= lo) & (w <= hi)
         if not np.any(sel):
             raise InputError("band holds no frequency line of the measurement")

@@ -128,7 +128,7 @@ def test_bad_ranges_file_exits_2_with_one_line(tmp_path: Path, text: str, msg: s
         (("--k", "2000", "--p", "nan", "--delta", "-0.1"), "--p must be a finite number"),
         (("--k", "2000", "--p", "20", "--delta", "-0.1"), "need --shift-gain"),
         (("--scheme", "standard-irc", "--k", "2000", "--p", "20", "--delta", "1e300"),
-         "delta must be within +-1e+12"),
+         "--delta must be <= 1e+12"),
         (("--plant-ranges", "/nonexistent.toml"), "cannot read the plant ranges file"),
     ],
 )  # fmt: skip

@@ -84,6 +84,28 @@ def test_bad_input_shows_no_internals(args: list[str], files: Path) -> None:
     assert not LEAK.search(res.stderr + res.stdout), line
 
 
+#: Errors that named the library's argument (``n_hits``, ``zeta``, ``shape``, ``k``, ``pose``
+#: for a roll) instead of the option given, and what they say now.
+NAMED = [
+    (["shapes", "--mass-ratio", "1e300"], "--mass-ratio values must be <= 1e+12"),
+    (["shapes", "--shape", "nope"], "--shape must be all or one of"),
+    (["simulate", "--model", "mmt", "--damping", "1.5"], "--damping must be < 1"),
+    (["simulate", "--model", "mmt", "--damping", "-1"], "--damping must be >= 0"),
+    (["ema", "simulate-test", "--model", "prototype3", "--hits", "0"], "--hits must be >= 1"),
+    (["ema", "simulate-test", "--model", "prototype3", "--hit", "tcp:w"],
+     "--hit 'tcp:w': direction must be"),
+    (["control", "--plant", "table51", "--scheme", "standard-irc", "--k", "1e300", "--p",
+      "0", "--delta", "-0.2"], "--k must be <= 1e+12"),
+    (["redundancy", "roll", "--roll", "1e9:2e9:3"], "--roll must lie within -360..360 deg"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("args", "message"), NAMED, ids=[" ".join(a) for a, _ in NAMED])
+def test_the_error_names_the_option(args: list[str], message: str) -> None:
+    res = run_cli(*args)
+    assert res.exit_code == 2 and res.stderr.startswith(f"error: {message}"), res.stderr
+
+
 def test_the_trajectory_times_are_printed_as_numbers(files: Path) -> None:
     res = run_cli("simulate", "--model", "mmt", "--trajectory", str(files / "traj.csv"))
     assert "line 4 (t = 0.05 s) does not follow line 3 (t = 0.1 s)" in res.stderr

@@ -81,7 +81,7 @@ def test_rotary_inertia_ratio() -> None:
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["--shape", "fixed-banana"], "shape must be one of"),
+        (["--shape", "fixed-banana"], "--shape must be all or one of"),
         (["--mass-ratio", "-0.3"], "--mass-ratio"),
         (["--mass-ratio", "nan"], "--mass-ratio"),
         (["--mass-ratio", "abc"], "--mass-ratio"),
@@ -95,7 +95,7 @@ def test_rotary_inertia_ratio() -> None:
         (["--mass-ratio", "1,,2"], "empty item"),
         (["--mass-ratio", "linspace:1:2:100000000"], "at most"),
         (["--mass-ratio", "logspace:0:1:5"], "logspace bounds"),
-        (["--mass-ratio", "1e13"], "mass_ratios must be <="),
+        (["--mass-ratio", "1e13"], "--mass-ratio values must be <= 1e+12"),
         # usage errors found by the option parser are one line too
         (["--modes", "abc"], "'--modes'"),
         (["--rotary-inertia-ratio", "abc"], "'--rotary-inertia-ratio'"),

@@ -270,7 +270,7 @@ def test_smartlink_chirp_cli(tmp_path: Path) -> None:
         (["simulate-test", "--smartlink", "smartlink", "--hit", "tcp:x"], "for a hammer test"),
         (["simulate-test", "--smartlink", "smartlink", "--pzt", "9"], "actuator must be <= 3"),
         (["simulate-test", "--frame", "portal_frame"], "--frame is not a test setup"),
-        (["simulate-test", "--hits", "0"], "n_hits must be >= 1"),
+        (["simulate-test", "--hits", "0"], "--hits must be >= 1"),
         (["simulate-test", "--quantity", "force"], "quantity must be"),
     ],
 )

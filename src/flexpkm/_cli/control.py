@@ -375,8 +375,10 @@ def register(app: typer.Typer) -> None:
         if plants is not None:
             check_sampling(plant_set.family, fs, name="--fs-hz")
         opts = TuningOptions(method=method, n_check=nc, seed=sd)
+        from flexpkm.control.irc import MAX_PARAMETER
+
         if shift_gain is not None:
-            check_real("--shift-gain", shift_gain, lo=0.0, lo_open=True)
+            check_real("--shift-gain", shift_gain, lo=0.0, lo_open=True, hi=MAX_PARAMETER)
             if schemes == ["standard-irc"]:
                 raise InputError(
                     "--shift-gain applies to the resonance-shifted and modified schemes, "
@@ -387,9 +389,10 @@ def register(app: typer.Typer) -> None:
             if k is None or p is None or delta is None:
                 raise InputError("--k, --p and --delta must be given together (or none)")
             gains = (
-                check_real("--k", k, lo=0.0, lo_open=True),  # k = 0 is the open loop
-                check_real("--p", p, lo=0.0),
-                check_real("--delta", delta),
+                # k = 0 is the open loop; beyond MAX_PARAMETER no realisable controller
+                check_real("--k", k, lo=0.0, lo_open=True, hi=MAX_PARAMETER),
+                check_real("--p", p, lo=0.0, hi=MAX_PARAMETER),
+                check_real("--delta", delta, lo=-MAX_PARAMETER, hi=MAX_PARAMETER),
             )
             if shift_gain is None and schemes != ["standard-irc"]:
                 raise InputError(

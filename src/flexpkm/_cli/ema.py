@@ -195,7 +195,10 @@ def _parse_hit(text: str) -> tuple[str, str]:
     point, sep, direction = text.rpartition(":")
     if not sep or not point.strip():
         raise InputError(f"--hit expects POINT:DIRECTION, e.g. tcp:x or tcp:-z, got {text!r}")
-    parse_direction(direction)
+    try:
+        parse_direction(direction)
+    except InputError as exc:
+        raise InputError(f"--hit {text!r}: {exc}") from None
     return point.strip(), direction.strip()
 
 
@@ -468,10 +471,12 @@ def register(app: typer.Typer) -> None:
         Thesis section 3.2.3 (hammer on the platform, accelerometers, 10 kHz, 8 s, 5 hits)
         and section 4.3.1 (chirp 0-1000 Hz on a PZT actuator, the sensors' voltages).
         """
+        from flexpkm._validation import check_int
         from flexpkm.ema import simulate_machine_test, simulate_smartlink_test, write_uff_time
         from flexpkm.errors import InputError
 
         _check_plot(plot)
+        check_int("--hits", hits, lo=1)
         if out is not None and out.suffix.lower() not in (".uff", ".unv"):
             raise InputError(f"--out must end in .uff or .unv, got {str(out)!r}")
         mdl, setup = _setup_and_model(machine, smartlink, points, modes, tip_mass_scale)

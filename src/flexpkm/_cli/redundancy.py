@@ -119,6 +119,8 @@ def _roll_grid(text: str) -> list[float]:
         raise InputError(
             f"--roll must be FROM:TO:N with FROM < TO and 1 <= N <= 100000, got {text!r}"
         )
+    if max(abs(lo), abs(hi)) > 360.0:  # a roll repeats after a turn
+        raise InputError(f"--roll must lie within -360..360 deg (one turn), got {text!r}")
     return [float(v) for v in np.deg2rad(np.linspace(lo, hi, n))]
 
 

@@ -81,7 +81,7 @@ def register(app: typer.Typer) -> None:
         """
 
         from flexpkm._validation import check_int, check_nonnegative
-        from flexpkm.beams.shapes import SHAPES, LinkProperties, get_shape, shape_sweep
+        from flexpkm.beams.shapes import MAX_RATIO, SHAPES, LinkProperties, shape_sweep
         from flexpkm.errors import InputError
         from flexpkm.models import load_model
 
@@ -95,7 +95,11 @@ def register(app: typer.Typer) -> None:
                 part = part.strip()
                 if part == "all":
                     names += [n for n in SHAPES if n not in names]
-                elif get_shape(part).name not in names:
+                elif part not in SHAPES:
+                    raise InputError(
+                        f"--shape must be all or one of {', '.join(SHAPES)}; got {part!r}"
+                    )
+                elif part not in names:
                     names.append(part)
         n_modes = check_int("--modes", modes, lo=1, hi=50)
         j = check_nonnegative("--rotary-inertia-ratio", rotary_inertia_ratio)
@@ -107,6 +111,11 @@ def register(app: typer.Typer) -> None:
             ratios = parse_float_list("--mass-ratio", mass_ratio)
         if any(r < 0 for r in ratios):
             raise InputError(f"--mass-ratio values must be >= 0, got {mass_ratio!r}")
+        if any(r > MAX_RATIO for r in ratios):
+            raise InputError(
+                f"--mass-ratio values must be <= {MAX_RATIO:g} (beyond, the platform end is "
+                f"locked: use the -pinned family), got {mass_ratio!r}"
+            )
         n_records = len(names) * len(ratios)
         if n_records > MAX_RECORDS:
             raise InputError(

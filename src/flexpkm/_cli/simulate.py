@@ -159,6 +159,7 @@ def register(app: typer.Typer) -> None:
                 + (" (diverged)" if spin.diverged else "")
             )
             return
+        from flexpkm._validation import check_real
         from flexpkm.dynamics import (
             ToolImpulse,
             pkm_dynamics,
@@ -170,6 +171,7 @@ def register(app: typer.Typer) -> None:
         if machine.frame is not None:
             raise InputError("--frame: simulate takes a PKM model (--model) or --link")
         te, step = _check_time_grid(0.1 if t_end is None else t_end, 1e-4 if dt is None else dt)
+        zeta = check_real("--damping", damping, lo=0.0, hi=1.0, hi_open=True)
         mdl = load_model(machine.model_name, machine.set_ or (), kind="pkm")
         joints = pose = None
         if machine.joints is not None:
@@ -201,7 +203,7 @@ def register(app: typer.Typer) -> None:
             in_plane=ins,
             mass_ratio=mass_ratio,
             gravity=gravity,
-            zeta=_named("--damping", float, damping),
+            zeta=zeta,
         )
         with busy("integrating"):
             res = simulate(

@@ -77,9 +77,15 @@ def cases() -> dict[str, Any]:
 def summary(design: Any) -> dict[str, Any]:
     """The numbers a design is judged by: gains, certificate, attenuations."""
     ev = design.evaluation
+    c = design.controller
+    # by the thesis symbols, from the attributes (not to_dict, whose JSON keys gained
+    # their units after the reference was computed: k -> k_rad_s, ...)
+    gains = {"k": c.k, "p": c.p, "delta": c.delta}
+    if c.scheme != "standard-irc":
+        gains["K"] = c.shift_gain
     return {
-        "feedback_gains": [float(v) for v in design.controller.feedback_gains],
-        "gains": design.controller.to_dict(),
+        "feedback_gains": [float(v) for v in c.feedback_gains],
+        "gains": gains,
         "objective_db": design.objective_db,
         "joint_db": design.joint_db,
         "best_alone_db": {str(k): v for k, v in design.best_alone_db.items()},

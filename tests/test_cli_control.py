@@ -43,7 +43,7 @@ def test_given_gains_are_evaluated_not_tuned() -> None:
     )  # fmt: skip
     assert res.exit_code == 0, res.stderr
     (d,) = json.loads(res.stdout)["designs"]
-    assert d["gains"] == {"k": 200.0, "p": 0.0, "delta": -0.25, "K": 0.2}
+    assert d["gains"] == {"k_rad_s": 200.0, "p_rad_s": 0.0, "delta_v_per_v": -0.25, "K": 0.2}
     assert d["plant_set"]["type"] == "box"
 
 
@@ -128,7 +128,7 @@ def test_bad_ranges_file_exits_2_with_one_line(tmp_path: Path, text: str, msg: s
         (("--k", "2000", "--p", "nan", "--delta", "-0.1"), "--p must be a finite number"),
         (("--k", "2000", "--p", "20", "--delta", "-0.1"), "need --shift-gain"),
         (("--scheme", "standard-irc", "--k", "2000", "--p", "20", "--delta", "1e300"),
-         "delta must be within +-1e+12"),
+         "--delta must be <= 1e+12"),
         (("--plant-ranges", "/nonexistent.toml"), "cannot read the plant ranges file"),
     ],
 )  # fmt: skip

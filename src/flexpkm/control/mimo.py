@@ -47,7 +47,7 @@ import numpy as np
 import scipy.signal as sig
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_int, check_real, readonly
+from flexpkm._validation import check_array, check_int, check_real, describe, readonly
 from flexpkm.control.discrete import bessel_filter
 from flexpkm.control.robust import RobustDesign
 from flexpkm.control.sampled import BAND_RATIO, SampledLoop
@@ -106,16 +106,16 @@ class MimoSet:
                 "a MIMO smart-link set needs a clamped base (base.condition = 'fixed')"
             )
         if not self.pairs or len(set(self.pairs)) != len(self.pairs):
-            raise InputError(f"pairs must be distinct pair numbers, got {self.pairs!r}")
+            raise InputError(f"pairs must be distinct pair numbers, got {describe(self.pairs)}")
         for p in self.pairs:
             check_int("pairs[i]", p, lo=1, hi=len(self.model.pzt))
         lo, hi = (check_real("scale_range", v, lo=0.0) for v in self.scale_range)
         if hi < lo:
-            raise InputError(f"scale_range must be (lo, hi), got {self.scale_range!r}")
+            raise InputError(f"scale_range must be (lo, hi), got {describe(self.scale_range)}")
         zl, zh = (check_real("zeta_range", v, lo=0.0, lo_open=True, hi=1.0, hi_open=True)
                   for v in self.zeta_range)  # fmt: skip
         if zh < zl:
-            raise InputError(f"zeta_range must be (lo, hi), got {self.zeta_range!r}")
+            raise InputError(f"zeta_range must be (lo, hi), got {describe(self.zeta_range)}")
         check_int("n_modes", self.n_modes, lo=1, hi=40)
 
     @property
@@ -357,8 +357,8 @@ class MimoIRC:
             "law": "u = -sum_m w_m w_m^T (K_m - k_m/(s + p_m)) y + d",
             "directions": self.directions.tolist(),
             "K": self.K.tolist(),
-            "k": self.k.tolist(),
-            "p_eq": self.p.tolist(),
+            "k_rad_s": self.k.tolist(),
+            "p_eq_rad_s": self.p.tolist(),
         }
 
 
@@ -551,7 +551,7 @@ class MimoEvaluation:
                 "dc_loop_gain": self.dc_loop_gain,
                 "condition": "lambda_max(G_K(0) H(0)) < 1 with the exact, tip-mass independent "
                 "static gain matrix (MIMO negative-imaginary theorem)",
-                "members_max_pole_real_part": self.continuous_max_real,
+                "members_max_pole_real_part_rad_s": self.continuous_max_real,
             },
             "sampled": {
                 "stable_for_members": self.sampled_stable,
@@ -661,7 +661,7 @@ class NonCollocatedStudy:
     sign_changes : list of int
         Modes whose residue sign (relative to mode 1) changes over the scales (1-based).
     collocated_residues : ndarray, shape (n_scales, n_modes)
-        Pair 1's collocated residues (all > 0, for comparison).
+        Pair 1's collocated residues [(rad/s)^2] (all > 0, for comparison).
     """
 
     scales: NDArray[np.float64]
@@ -699,10 +699,10 @@ class NonCollocatedStudy:
         """JSON-ready."""
         return {
             "tip_mass_scales": self.scales.tolist(),
-            "residues_actuator1_to_tip": self.residues.tolist(),
+            "residues_actuator1_to_tip_m_rad2_per_v_s2": self.residues.tolist(),
             "rhp_zeros_hz": [(np.abs(z) / (2 * np.pi)).tolist() for z in self.rhp_zeros],
             "modes_with_sign_change": self.sign_changes,
-            "collocated_residues_pair1": self.collocated_residues.tolist(),
+            "collocated_residues_pair1_rad2_per_s2": self.collocated_residues.tolist(),
             "statement": self.statement(),
         }
 

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flexpkm._validation import check_array, check_int, check_real, readonly
+from flexpkm._validation import check_array, check_int, check_real, describe, readonly
 from flexpkm.errors import InputError, ModelFileError
 from flexpkm.models.smartlink import SmartLinkModel
 from flexpkm.systems import ModalFamily
@@ -365,14 +365,14 @@ class BoxSet(PlantSet):
             "parameter anywhere in its range independently",
             "n_modes": self.n_modes,
             "omega_range_rad_s": self.omega_range.tolist(),
-            "residue_range": self.residue_range.tolist(),
+            "residue_range_rad2_per_s2": self.residue_range.tolist(),
             "zeta_range": self.zeta_range.tolist(),
-            "feedthrough_range": self.feedthrough_range.tolist(),
+            "feedthrough_range_v_per_v": self.feedthrough_range.tolist(),
             "nominal": {
                 "omega_rad_s": self.nominal_omega.tolist(),
-                "residues": self.nominal_residues.tolist(),
+                "residues_rad2_per_s2": self.nominal_residues.tolist(),
                 "zeta": self.nominal_zeta.tolist(),
-                "feedthrough": self.nominal_feedthrough,
+                "feedthrough_v_per_v": self.nominal_feedthrough,
             },
         }
 
@@ -454,7 +454,9 @@ class TipMassSet(PlantSet):
         n = check_int("n_modes", n_modes, lo=1, hi=40)
         sc = check_tip_mass_scales(list(scale_range), "scale_range")
         if sc.size != 2 or sc[1] < sc[0]:
-            raise InputError(f"scale_range must be (lo, hi) with lo <= hi, got {scale_range!r}")
+            raise InputError(
+                f"scale_range must be (lo, hi) with lo <= hi, got {describe(scale_range)}"
+            )
         zr = _zeta_ranges(zeta_range, n)
         s0 = check_real("nominal_scale", nominal_scale, lo=float(sc[0]), hi=float(sc[1]))
         z0 = np.clip(np.asarray(modal_zeta(model, n)), zr[:, 0], zr[:, 1])
@@ -851,10 +853,10 @@ class ConfigurationSet(PlantSet):
                 {
                     "configuration": lab,
                     "omega_rad_s": f.omega[i].tolist(),
-                    "residues": f.residues[i].tolist(),
+                    "residues_rad2_per_s2": f.residues[i].tolist(),
                     "zeta": f.zeta[i].tolist(),
-                    "feedthrough": float(f.feedthrough[i]),
-                    "dc_gain": float(f.dc_gain()[i]),
+                    "feedthrough_v_per_v": float(f.feedthrough[i]),
+                    "dc_gain_v_per_v": float(f.dc_gain()[i]),
                 }
                 for i, lab in enumerate(self.labels)
             ],

@@ -225,3 +225,40 @@ def test_evaluation_reports_an_unstable_design() -> None:
         tune_robust(box, options={"n_check": 3})  # type: ignore[arg-type]
     with pytest.raises(InputError, match="PlantSet"):
         tune_robust(box.nominal())  # type: ignore[arg-type]
+
+
+@pytest.mark.slow
+def test_physical_sensitivity_peaks_are_located(design) -> None:  # type: ignore[no-untyped-def]
+    """The reported worst-case S and T peaks and each amplification band's maximum and
+    edges against a 40 000-point evaluation of the same loops (issue 15: every reported
+    peak within 0.1 % of a 40 000-point evaluation; a grid can only under-read a peak)."""
+    from flexpkm.control.sampled import controller_frf, sample_plants
+
+    ev = design.evaluation
+    fam, loop = ev.family, ev.loop
+    sp = sample_plants(fam, loop)
+    nd = loop.delay_samples
+    w = np.linspace(0.0, 0.999 * loop.nyquist, 40_000)
+    L = -controller_frf(ev.discrete, w, nd)[None, :] * sp.frf(w)[0]
+    s_env = np.max(np.abs(1 / (1 + L)), axis=0)
+    t_env = np.max(np.abs(L / (1 + L)), axis=0)
+    sens = ev.sensitivity["sampled"]
+    for key, env in (("S", s_env), ("T", t_env)):
+        got = 10 ** (sens[key]["peak_db"] / 20)
+        assert got >= env.max() * (1 - 1e-9)
+        assert got == pytest.approx(env.max(), rel=1e-3)
+    hz = w / (2 * np.pi)
+    db = 20 * np.log10(s_env)
+    for band in sens["amplified_bands"]:
+        lo, hi = band["band_hz"]
+        inside = (hz >= lo) & (hz <= hi)
+        assert 10 ** (band["max_db"] / 20) == pytest.approx(s_env[inside].max(), rel=1e-3)
+        assert 10 ** (band["max_db"] / 20) >= s_env[inside].max() * (1 - 1e-9)
+        assert lo <= band["at_hz"] <= hi
+        # the edges: amplified just inside, not just outside (where the band does not
+        # end at the grid's ends)
+        step = hz[1] - hz[0]
+        assert np.all(db[(hz > lo + step) & (hz < hi - step)] > 0)
+        for edge, out in ((lo, lo - step), (hi, hi + step)):
+            if 0 < out < hz[-1]:
+                assert np.interp(out, hz, db) <= 1e-6, (edge, out)

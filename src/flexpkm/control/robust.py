@@ -712,28 +712,73 @@ def _plant_record(fam: ModalFamily, i: int) -> dict[str, Any]:
     return rec
 
 
-def _bands(freq_hz: NDArray[Any], mag_db: NDArray[Any]) -> list[dict[str, Any]]:
-    """Contiguous frequency bands where ``mag_db > 0`` with their peak."""
-    above = mag_db > 1e-9
+def _envelope_db(mag: Callable[[NDArray[Any]], NDArray[Any]]) -> Callable[..., NDArray[Any]]:
+    """``refine_extrema``'s function of the worst case over members in dB: ``mag(w)`` gives
+    ``|x_i(i w)|`` of every member, ``(n_members, n_freq)``, for a 1-D ``w``."""
+
+    def env(rows: NDArray[np.int_], om: NDArray[Any]) -> NDArray[Any]:
+        flat = np.asarray(om, dtype=float).ravel()
+        out: NDArray[Any] = 20 * np.log10(np.max(mag(flat), axis=0)).reshape(np.shape(om))
+        return out
+
+    return env
+
+
+def _located_peak(
+    mag: Callable[[NDArray[Any]], NDArray[Any]], w: NDArray[Any], env_db: NDArray[Any]
+) -> dict[str, float]:
+    """The worst-case peak ``max_i sup_w |x_i(i w)|`` in dB and where, located between the
+    grid points: the envelope's local maxima are smooth maxima of single members (where
+    the worst member changes the envelope has a kink pointing down), so each is refined by
+    golden section (:func:`~flexpkm.control.sampled.refine_extrema`)."""
+    v, at = refine_extrema(_envelope_db(mag), w[None, :], env_db[None, :], kind="max")
+    return {"peak_db": float(v[0]), "at_hz": float(at[0] / (2 * np.pi))}
+
+
+def _bands(
+    mag: Callable[[NDArray[Any]], NDArray[Any]], w: NDArray[Any], env_db: NDArray[Any]
+) -> list[dict[str, Any]]:
+    """Contiguous frequency bands where the worst case ``env_db > 0`` with their peak.
+
+    The edges are the 0 dB crossings bisected between the grid points that bracket them
+    (to 1e-10 relative); each band's peak is located by golden section.
+    """
+    env = _envelope_db(mag)
+    above = env_db > 1e-9
+
+    def crossing(lo: float, hi: float, lo_above: bool) -> float:
+        for _ in range(200):
+            if hi - lo <= 1e-10 * hi:
+                break
+            mid = 0.5 * (lo + hi)
+            if (env(np.zeros(1, dtype=np.int_), np.array([[mid]]))[0, 0] > 1e-9) == lo_above:
+                lo = mid
+            else:
+                hi = mid
+        return 0.5 * (lo + hi)
+
     out: list[dict[str, Any]] = []
+    n = above.size
     j = 0
-    while j < above.size:
-        if above[j]:
-            k = j
-            while k + 1 < above.size and above[k + 1]:
-                k += 1
-            seg = slice(j, k + 1)
-            i_pk = j + int(np.argmax(mag_db[seg]))
-            out.append(
-                {
-                    "band_hz": [float(freq_hz[j]), float(freq_hz[k])],
-                    "max_db": float(mag_db[i_pk]),
-                    "at_hz": float(freq_hz[i_pk]),
-                }
-            )
-            j = k + 1
-        else:
+    while j < n:
+        if not above[j]:
             j += 1
+            continue
+        k = j
+        while k + 1 < n and above[k + 1]:
+            k += 1
+        f_lo = float(w[j]) if j == 0 else crossing(float(w[j - 1]), float(w[j]), False)
+        f_hi = float(w[k]) if k == n - 1 else crossing(float(w[k]), float(w[k + 1]), True)
+        seg = slice(j, k + 1)
+        v, at = refine_extrema(env, w[None, seg], env_db[None, seg], kind="max")
+        out.append(
+            {
+                "band_hz": [f_lo / (2 * np.pi), f_hi / (2 * np.pi)],
+                "max_db": float(v[0]),
+                "at_hz": float(at[0] / (2 * np.pi)),
+            }
+        )
+        j = k + 1
     return out
 
 
@@ -916,28 +961,40 @@ def _sensitivity(
     Sc = 1.0 / (1.0 + Lc)
     hz = w / (2 * np.pi)
 
-    def peak(x: NDArray[Any]) -> dict[str, float]:
-        a = np.abs(x)
-        i, j = np.unravel_index(int(np.argmax(a)), a.shape)
-        return {"peak_db": float(20 * np.log10(a[i, j])), "at_hz": float(hz[j])}
+    c_lin = ctrl.feedback_frf
+
+    def loop_s(om: NDArray[Any]) -> NDArray[Any]:  # sampled L(i w) of every member
+        return -controller_frf(dctrl, om, nd)[None, :] * gr.sp.frf(om)[0]
+
+    def loop_c(om: NDArray[Any]) -> NDArray[Any]:  # continuous L(i w) of every member
+        return c_lin(om)[None, :] * fam.frf(om)
+
+    def sens_mag(loop_of: Callable[[NDArray[Any]], NDArray[Any]]) -> Any:
+        return lambda om: np.abs(1.0 / (1.0 + loop_of(om)))
+
+    def comp_mag(loop_of: Callable[[NDArray[Any]], NDArray[Any]]) -> Any:
+        return lambda om: np.abs(1.0 - 1.0 / (1.0 + loop_of(om)))  # T = L/(1 + L)
 
     s_db = 20 * np.log10(np.max(np.abs(S), axis=0))
     sc_db = 20 * np.log10(np.max(np.abs(Sc), axis=0))
+    t_db = 20 * np.log10(np.max(np.abs(L * S), axis=0))
+    tc_db = 20 * np.log10(np.max(np.abs(Lc * Sc), axis=0))
     sens = {
         "definition": "S = 1/(1 + L) = (y/d closed loop)/(y/d open loop) and T = L/(1 + L) of "
         "the physical loop L (sampled: L = -z^-nd C(z) P_m(z); continuous: L = K_fb G), "
-        "worst case over the members evaluated",
+        "worst case over the members evaluated; peaks located between the frequencies by "
+        "golden section, band edges bisected",
         "sampled": {
-            "S": peak(S),
-            "T": peak(L * S),
+            "S": _located_peak(sens_mag(loop_s), w, s_db),
+            "T": _located_peak(comp_mag(loop_s), w, t_db),
             "S_at_dc_db": float(s_db[0]),
-            "amplified_bands": _bands(hz, s_db),
+            "amplified_bands": _bands(sens_mag(loop_s), w, s_db),
         },
         "continuous": {
-            "S": peak(Sc),
-            "T": peak(Lc * Sc),
+            "S": _located_peak(sens_mag(loop_c), w, sc_db),
+            "T": _located_peak(comp_mag(loop_c), w, tc_db),
             "S_at_dc_db": float(sc_db[0]),
-            "amplified_bands": _bands(hz, sc_db),
+            "amplified_bands": _bands(sens_mag(loop_c), w, sc_db),
         },
     }
     curves = {

@@ -150,7 +150,7 @@ def test_deterministic_c_run_equals_the_python_loop(tmp_path: Path, loop: object
 def test_attenuation_measured_from_the_run_equals_the_prediction(tmp_path: Path) -> None:
     """A periodic chirp in steady state: the DFT of the logged output over one period is the
     loop's frequency response at the excited bins, so the measured attenuation of a band
-    is the one SampledLoop.frf predicts.  The Table 5.1 1x plant with 5 % damping, so that
+    is the one LoopRealisation.frf predicts.  The Table 5.1 1x plant with 5 % damping, so that
     its slowest transient (tau = 1/(zeta w1) = 0.09 s) dies within the run."""
     damped = ModalFamily(TABLE51.omega[:1], TABLE51.residues[:1], 0.05)
     lp = sampled_loop(discretise(CTRL, 4000.0, "tustin"), damped, 0)

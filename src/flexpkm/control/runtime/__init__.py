@@ -4,7 +4,7 @@
 
 * :func:`sampled_loop` — the exact ZOH discretisation of a plant of a
   :class:`~flexpkm.systems.ModalFamily` with its Bessel anti-aliasing filter, the discrete
-  controller and the delay: a :class:`SampledLoop`; :func:`simulate` runs it in Python;
+  controller and the delay: a :class:`LoopRealisation`; :func:`simulate` runs it in Python;
 * :func:`build_program` / :func:`build_library` — C99 sources (the controller header of
   :func:`flexpkm.control.export.c_header`, the plant in fixed arrays, the loop step and the
   host program) compiled with the system compiler; the controller + plant part has no
@@ -25,7 +25,7 @@ from flexpkm.control.runtime.build import (
     find_compiler,
     plant_header,
 )
-from flexpkm.control.runtime.loop import SampledLoop, sampled_loop, simulate
+from flexpkm.control.runtime.loop import LoopRealisation, sampled_loop, simulate
 from flexpkm.control.runtime.run import (
     MODES,
     RTReport,
@@ -40,10 +40,10 @@ __all__ = [
     "C_FLAGS",
     "LIBRARY_SOURCES",
     "MODES",
+    "LoopRealisation",
     "RTBuild",
     "RTReport",
     "RTRun",
-    "SampledLoop",
     "build_library",
     "build_program",
     "emit_sources",

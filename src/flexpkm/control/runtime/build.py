@@ -34,7 +34,7 @@ import numpy as np
 
 from flexpkm._io import write_text
 from flexpkm.control.export import c_header
-from flexpkm.control.runtime.loop import SampledLoop
+from flexpkm.control.runtime.loop import LoopRealisation
 from flexpkm.errors import DependencyMissingError, InputError
 
 __all__ = [
@@ -82,10 +82,10 @@ def _c_array(values: np.ndarray) -> str:
     return "{\n    " + ",\n    ".join(_c_array(row) for row in values) + "\n}"
 
 
-def plant_header(loop: SampledLoop) -> str:
+def plant_header(loop: LoopRealisation) -> str:
     """Text of ``flexpkm_rt_plant_data.h``: the sampled plant in fixed arrays."""
-    if not isinstance(loop, SampledLoop):
-        raise InputError(f"loop must be a SampledLoop, got {type(loop).__name__}")
+    if not isinstance(loop, LoopRealisation):
+        raise InputError(f"loop must be a LoopRealisation, got {type(loop).__name__}")
     arrays = (loop.Ad, loop.Bd, loop.Cm, loop.Cy, np.array([loop.Dm, loop.Dy]))
     if not all(np.all(np.isfinite(a)) for a in arrays):
         raise InputError("the sampled plant's matrices are not finite")
@@ -114,7 +114,7 @@ static const double flexpkm_rt_Cy[FLEXPKM_RT_NX] = {_c_array(loop.Cy)};
 """
 
 
-def emit_sources(loop: SampledLoop, directory: str | os.PathLike[str]) -> tuple[Path, ...]:
+def emit_sources(loop: LoopRealisation, directory: str | os.PathLike[str]) -> tuple[Path, ...]:
     """Write every source of the loop's runtime into ``directory`` (created if needed).
 
     Returns the paths: the two generated headers, the library sources and the host
@@ -170,7 +170,7 @@ def _run(cmd: list[str], cwd: Path) -> None:
 
 
 def build_program(
-    loop: SampledLoop,
+    loop: LoopRealisation,
     directory: str | os.PathLike[str],
     *,
     cc: str | None = None,
@@ -194,7 +194,7 @@ def build_program(
 
 
 def build_library(
-    loop: SampledLoop,
+    loop: LoopRealisation,
     directory: str | os.PathLike[str],
     *,
     cc: str | None = None,

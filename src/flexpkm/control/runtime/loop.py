@@ -4,7 +4,7 @@
 discretisation of one plant of a :class:`~flexpkm.systems.ModalFamily` together with the
 anti-aliasing Bessel filter on its sensor (state space in fixed arrays), the discrete
 controller, the computation delay and the rate.  :func:`simulate` runs the same recursion
-sample by sample in Python (the reference of the C program); :meth:`SampledLoop.frf`
+sample by sample in Python (the reference of the C program); :meth:`LoopRealisation.frf`
 gives its exact frequency responses (open and closed loop).
 
 One sample ``k`` (the model of :func:`flexpkm.control.discrete_loop`)::
@@ -39,14 +39,18 @@ from flexpkm.control.sampled import check_sampling, sample_plants
 from flexpkm.errors import InputError
 from flexpkm.systems import ModalFamily
 
-__all__ = ["SampledLoop", "sampled_loop", "simulate"]
+__all__ = ["LoopRealisation", "sampled_loop", "simulate"]
 
 Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True, eq=False)
-class SampledLoop:
-    """One plant and one discrete controller at one sample rate.
+class LoopRealisation:
+    """One plant and one discrete controller at one sample rate, in fixed arrays.
+
+    (The loop's *specification* — rate, delay, filter — is
+    :class:`flexpkm.control.SampledLoop`; this is its realisation for one plant, what the
+    C program runs.)
 
     Attributes
     ----------
@@ -134,7 +138,7 @@ def sampled_loop(
     delay_samples: int = 1,
     aa_order: int = 4,
     aa_cutoff_hz: float | None = 2500.0,
-) -> SampledLoop:
+) -> LoopRealisation:
     """The sampled loop of plant ``i`` of ``family`` under ``controller``.
 
     The plant is :func:`flexpkm.control.sampled.sample_plants`'s exact partial-fraction
@@ -155,7 +159,7 @@ def sampled_loop(
 
     Returns
     -------
-    SampledLoop
+    LoopRealisation
 
     Raises
     ------
@@ -200,7 +204,7 @@ def sampled_loop(
             "delay_samples = 0 with a feed-through into the measured output is an algebraic "
             "loop; use an anti-aliasing filter or a computation delay"
         )
-    return SampledLoop(
+    return LoopRealisation(
         Ad=ad,
         Bd=bd,
         Cm=cm,
@@ -216,12 +220,12 @@ def sampled_loop(
     )
 
 
-def simulate(loop: SampledLoop, d: ArrayLike, *, closed: bool = True) -> tuple[Array, Array]:
+def simulate(loop: LoopRealisation, d: ArrayLike, *, closed: bool = True) -> tuple[Array, Array]:
     """Run the loop sample by sample in Python: the reference of the C program.
 
     Parameters
     ----------
-    loop : SampledLoop
+    loop : LoopRealisation
     d : array_like, shape (n_steps,)
         Disturbance at the actuator [V], one value per sample.
     closed : bool
@@ -236,8 +240,8 @@ def simulate(loop: SampledLoop, d: ArrayLike, *, closed: bool = True) -> tuple[A
     ----------
     Thesis section 5.4.2; the recursion of the module docstring.
     """
-    if not isinstance(loop, SampledLoop):
-        raise InputError(f"loop must be a SampledLoop, got {type(loop).__name__}")
+    if not isinstance(loop, LoopRealisation):
+        raise InputError(f"loop must be a LoopRealisation, got {type(loop).__name__}")
     dist = check_array("d", d, ndim=1)
     sos = loop.controller.sos()
     ns = sos.shape[0]

@@ -12,7 +12,7 @@ transients have died out, the last period of the logged output is the periodic s
 state, whose DFT divided by the disturbance's gives the loop's frequency response exactly at
 the excited bins.  The attenuation of a band is the ratio of the largest open-loop to the
 largest closed-loop response over the excited bins in it, in dB; the prediction evaluates
-:meth:`~flexpkm.control.runtime.SampledLoop.frf` on the same bins.
+:meth:`~flexpkm.control.runtime.LoopRealisation.frf` on the same bins.
 
 References
 ----------
@@ -38,7 +38,7 @@ from flexpkm._io import write_bytes
 from flexpkm._validation import check_array, check_choice, check_int, check_positive, readonly
 from flexpkm.control.closed_loop import chirp
 from flexpkm.control.runtime.build import RTBuild, build_program
-from flexpkm.control.runtime.loop import SampledLoop, simulate
+from flexpkm.control.runtime.loop import LoopRealisation, simulate
 from flexpkm.errors import InputError
 
 __all__ = [
@@ -255,7 +255,7 @@ def periodic_chirp(
 
 
 def measured_attenuation(
-    loop: SampledLoop,
+    loop: LoopRealisation,
     d: ArrayLike,
     y_open: ArrayLike,
     y_closed: ArrayLike,
@@ -266,7 +266,7 @@ def measured_attenuation(
 
     Parameters
     ----------
-    loop : SampledLoop
+    loop : LoopRealisation
     d, y_open, y_closed : array_like, shape (n_steps,)
         Disturbance and the open- and closed-loop outputs of the same run length.
     period_steps : int
@@ -335,7 +335,7 @@ class RTReport:
 
     Attributes
     ----------
-    loop : SampledLoop
+    loop : LoopRealisation
     disturbance : ndarray, shape (n_steps,)
         [V].
     deterministic : RTRun
@@ -359,7 +359,7 @@ class RTReport:
         Said from the run's own measurements: missed deadlines, no real-time scheduling.
     """
 
-    loop: SampledLoop
+    loop: LoopRealisation
     disturbance: NDArray[np.float64]
     deterministic: RTRun
     open_loop: RTRun
@@ -445,7 +445,7 @@ def _judge(run: RTRun) -> list[str]:
 
 
 def run_rt(
-    loop: SampledLoop,
+    loop: LoopRealisation,
     *,
     duration_s: float = 2.0,
     mode: str = "sleep",
@@ -463,7 +463,7 @@ def run_rt(
 
     Parameters
     ----------
-    loop : SampledLoop
+    loop : LoopRealisation
         From :func:`~flexpkm.control.runtime.sampled_loop`.
     duration_s : float
         Length of each run [s].
@@ -498,8 +498,8 @@ def run_rt(
     ----------
     Thesis section 5.4.2.
     """
-    if not isinstance(loop, SampledLoop):
-        raise InputError(f"loop must be a SampledLoop, got {type(loop).__name__}")
+    if not isinstance(loop, LoopRealisation):
+        raise InputError(f"loop must be a LoopRealisation, got {type(loop).__name__}")
     check_choice("mode", mode, ("sleep", "busy"))
     dur = check_positive("duration_s", duration_s)
     n = round(dur * loop.fs_hz)
@@ -518,7 +518,7 @@ def run_rt(
 
 
 def _session(
-    loop: SampledLoop,
+    loop: LoopRealisation,
     d: NDArray[np.float64],
     per: int,
     bands: dict[str, tuple[float, float]],

@@ -97,6 +97,9 @@ NAMED = [
     (["control", "--plant", "table51", "--scheme", "standard-irc", "--k", "1e300", "--p",
       "0", "--delta", "-0.2"], "--k must be <= 1e+12"),
     (["redundancy", "roll", "--roll", "1e9:2e9:3"], "--roll must lie within -360..360 deg"),
+    (["modes", "--model", "prototype3", "--pose", "0,0,0.3,1e300,0,0"],
+     "--pose: a must lie within -360..360 deg"),
+    (["frf", "--model", "mmt", "--pose", "2000,0,0.3"], "--pose: x must lie within -1000..1000 m"),
 ]  # fmt: skip
 
 

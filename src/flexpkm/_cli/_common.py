@@ -286,6 +286,13 @@ def machine_pose(mdl: Any, text: str) -> list[float]:
         raise InputError(
             f"--pose: model {mdl.name!r} takes 6 values x,y,z [m],a,b,c [deg], got {len(values)}"
         )
+    # the kinematics' own bounds (kinematics.MAX_POSE_COORDINATE) in the option's units
+    for name, v in zip("xyz", values[:3], strict=False):
+        if abs(v) > 1000.0:
+            raise InputError(f"--pose: {name} must lie within -1000..1000 m, got {v:g}")
+    for name, v in zip("abc", values[3:], strict=False):
+        if abs(v) > 360.0:
+            raise InputError(f"--pose: {name} must lie within -360..360 deg (one turn), got {v:g}")
     return pose_to_si(values)
 
 

@@ -92,6 +92,18 @@ CASES: list[tuple[str, str, str]] = [
         "sweep run --grid x=-0.03:0.03:7000,y=-0.03:0.03:7000 --out {tmp}/big.zarr",
         "progress",
     ),
+    (
+        "sweep run",
+        "sweep run --analysis chatter --grid x=-0.03:0.03:7000,y=-0.03:0.03:7000 "
+        "--rpm 1000:100000:20000 --modes 2000 --out {tmp}/c.zarr",
+        "refused",
+    ),
+    (
+        "sweep run",
+        "sweep run --analysis chatter --method sdm --grid x=-0.03:0.03:7000 "
+        "--rpm 1000:100000:20000 --modes 2000 --out {tmp}/c.zarr",
+        "refused",
+    ),
     ("sweep show", "sweep show {tmp}/s.zarr", "ran"),
     ("sweep plot", "sweep plot {tmp}/s.zarr --out {tmp}/m.png", "ran"),
     ("report", "report --out {tmp}/report", "progress"),

@@ -112,23 +112,37 @@ def sdm_cost(n_state: int, steps: Any) -> tuple[float, float]:
     return float(np.sum(2e-6 * d**2 * max(1.0, n_state / 2.0))), mem
 
 
-def check_zoa_budget(n_modes: int, n_speeds: int) -> None:
-    """Refuse up front a ZOA run estimated above :data:`MAX_SDM_TIME_S`: roughly 5 ms per
-    speed and mode (measured on one core: ~1 s per speed for prototype III's 198 modes at
-    low speeds, where the lobes cross most often)."""
+def check_zoa_budget(n_modes: int, n_speeds: int, *, limit_s: float = MAX_SDM_TIME_S) -> None:
+    """Refuse up front a ZOA run estimated above ``limit_s`` (default
+    :data:`MAX_SDM_TIME_S`): roughly 5 ms per speed and mode (measured on one core: ~1 s
+    per speed for prototype III's 198 modes at low speeds, where the lobes cross most
+    often)."""
     from flexpkm.errors import InputError
 
     est = 5e-3 * n_speeds * max(n_modes, 1)
-    if est > MAX_SDM_TIME_S:
+    if est > limit_s:
         raise InputError(
             f"--rpm/--modes: ZOA over {n_speeds} speeds with {n_modes} modes would take roughly "
-            f"{est / 60:.0f} min (limit {MAX_SDM_TIME_S / 60:.0f} min); use fewer speeds or modes"
+            f"{_duration(est)} (limit {_duration(limit_s)}); use fewer speeds or modes"
         )
 
 
-def check_sdm_budget(dynamics: Any, process: Any, speeds: list[float], steps: int | None) -> None:
+def _duration(seconds: float) -> str:
+    return f"{seconds / 60:.0f} min" if seconds >= 120 else f"{seconds:.0f} s"
+
+
+def check_sdm_budget(
+    dynamics: Any,
+    process: Any,
+    speeds: list[float],
+    steps: int | None,
+    *,
+    steps_option: str | None = "--steps",
+    limit_s: float = MAX_SDM_TIME_S,
+) -> None:
     """Refuse up front an SDM run above :data:`MAX_SDM_TIME_S` or
-    :data:`MAX_SDM_POINT_BYTES`, naming the options and the estimate."""
+    :data:`MAX_SDM_POINT_BYTES`, naming the options and the estimate (``steps_option``
+    None: the command has no option for the steps)."""
     import numpy as np
 
     from flexpkm.analysis.chatter import discretisation_steps
@@ -141,15 +155,18 @@ def check_sdm_budget(dynamics: Any, process: Any, speeds: list[float], steps: in
     n_state = 2 * int(dynamics.n_modes)
     t, mem = sdm_cost(n_state, m)
     what = f"{len(speeds)} speeds (--rpm), {n_state // 2} modes, up to {int(np.max(m))} steps"
+    st = "" if steps_option is None else f"{steps_option}/"
+    fewer = "--modes" if steps_option is None else f"{steps_option} or --modes"
     if mem > MAX_SDM_POINT_BYTES:
         raise InputError(
-            f"--steps/--modes: SDM with {what} needs about {mem / 2**30:.1f} GiB per speed "
-            f"(limit {MAX_SDM_POINT_BYTES / 2**30:.0f} GiB); use fewer --steps or --modes"
+            f"{st}--modes: SDM with {what} needs about {mem / 2**30:.1f} GiB per speed "
+            f"(limit {MAX_SDM_POINT_BYTES / 2**30:.0f} GiB); use fewer {fewer}"
         )
-    if t > MAX_SDM_TIME_S:
+    if t > limit_s:
         raise InputError(
-            f"--rpm/--steps: SDM with {what} would take roughly {t / 60:.0f} min (limit "
-            f"{MAX_SDM_TIME_S / 60:.0f} min); use fewer speeds or steps, or --method zoa"
+            f"--rpm{'' if steps_option is None else '/' + steps_option}: SDM with {what} "
+            f"would take roughly {_duration(t)} (limit {_duration(limit_s)}); use "
+            f"fewer speeds{'' if steps_option is None else ' or steps'}, or --method zoa"
         )
 
 

@@ -234,7 +234,7 @@ ANALYSES = ("tcp", "chatter")
 
 
 def _point_analysis(
-    name: str, *, modes: int | None, tcp: dict[str, Any], chatter: dict[str, Any]
+    name: str, model: Any, *, modes: int | None, tcp: dict[str, Any], chatter: dict[str, Any]
 ) -> Any:
     """The per-point analysis of ``sweep run`` from its options (SI inside).
 
@@ -258,7 +258,7 @@ def _point_analysis(
             fmax_hz=1000.0 if fmax is None else fmax,
             n_freq=1000 if nf is None else nf,
         )
-    from flexpkm._cli.lobes import check_zoa_budget, parse_rpm_range
+    from flexpkm._cli.lobes import parse_rpm_range
     from flexpkm.analysis.chatter import METHODS, process_from_model
     from flexpkm.models import load_model
     from flexpkm.sweep import ChatterStability
@@ -267,11 +267,54 @@ def _point_analysis(
     meth = check_choice("--method", chatter["--method"] or "zoa", METHODS)
     feed = check_real("--feed-deg", 0.0 if chatter["--feed-deg"] is None else chatter["--feed-deg"])
     nm = check_int("--modes", 12 if modes is None else modes, lo=1, hi=2000)
-    if meth == "zoa":
-        check_zoa_budget(nm, len(speeds))  # per point; the sweep itself shows progress
     process = process_from_model(load_model(chatter["--milling"] or DEFAULT_CUT, kind="milling"))
-    return ChatterStability(
+    analysis = ChatterStability(
         process, tuple(speeds), method=meth, n_modes=nm, feed_angle=math.radians(feed)
+    )
+    _check_chatter_point(model, analysis)
+    return analysis
+
+
+#: Memory of the vectorised zero-order solution per spindle speed and mode [bytes]
+#: (1.2 GiB measured for 200 speeds of prototype III's 198 modes, see ``flexpkm lobes``),
+#: and the most one sweep point may take.
+ZOA_BYTES_PER_SPEED_MODE = 1.2 * 2**30 / (200 * 198)
+MAX_POINT_BYTES = 1 << 30
+#: Longest estimated time of one chatter point [s]: a sweep shows progress point by point,
+#: so one point must not sit for minutes (``flexpkm lobes`` runs one diagram for 30 min).
+MAX_POINT_S = 120.0
+
+
+def _check_chatter_point(model: Any, analysis: Any) -> None:
+    """Refuse up front a chatter analysis whose one point would exceed the memory limit of
+    ``flexpkm lobes`` (a point evaluates every speed at once) or take more than
+    :data:`MAX_POINT_S`; the SDM estimate uses the tool-tip model of the machine's home
+    configuration."""
+    from flexpkm._cli.lobes import check_sdm_budget, check_zoa_budget
+
+    n_speeds, nm = len(analysis.rpm), analysis.n_modes
+    if analysis.method == "zoa":
+        check_zoa_budget(nm, n_speeds, limit_s=MAX_POINT_S)
+        mem = ZOA_BYTES_PER_SPEED_MODE * n_speeds * nm
+        if mem > MAX_POINT_BYTES:
+            raise InputError(
+                f"--rpm/--modes: the zero-order solution of {n_speeds} speeds with {nm} modes "
+                f"needs about {mem / 2**30:.1f} GiB per point (limit "
+                f"{MAX_POINT_BYTES / 2**30:.0f} GiB); use fewer speeds or modes"
+            )
+        return
+    from flexpkm.analysis.chatter import cutting_axes, tool_tip_system_from_fe
+    from flexpkm.analysis.modal import modal_analysis
+    from flexpkm.fem import assemble
+    from flexpkm.fem.pkm import machine_frame
+    from flexpkm.kinematics import machine_from_model
+
+    mf = machine_frame(model, pose=machine_from_model(model).home)
+    modal = modal_analysis(assemble(mf.frame), nm)
+    axes = cutting_axes(mf.configuration.state.pose, analysis.feed_angle)
+    system = tool_tip_system_from_fe(modal, point=analysis.point, residual=False, axes=axes)
+    check_sdm_budget(
+        system, analysis.process, list(analysis.rpm), None, steps_option=None, limit_s=MAX_POINT_S
     )
 
 
@@ -385,12 +428,6 @@ def run_cmd(
 
     if (grid is None) == (poses is None):
         raise InputError("give exactly one of --grid and --poses")
-    point_analysis = _point_analysis(
-        analysis,
-        modes=modes,
-        tcp={"--fmax-hz": fmax_hz, "--n-freq": n_freq},
-        chatter={"--milling": milling, "--rpm": rpm, "--method": method, "--feed-deg": feed_deg},
-    )
     fixed: list[str] = []
     params: list[Axis] = []
     for item in set_ or ():
@@ -402,6 +439,13 @@ def run_cmd(
         else:
             fixed.append(item)
     mdl = load_model(model, fixed, kind="pkm")
+    point_analysis = _point_analysis(
+        analysis,
+        mdl,
+        modes=modes,
+        tcp={"--fmax-hz": fmax_hz, "--n-freq": n_freq},
+        chatter={"--milling": milling, "--rpm": rpm, "--method": method, "--feed-deg": feed_deg},
+    )
     machine = machine_from_model(mdl)
     configs: Any
     if grid is not None:

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from flexpkm._validation import check_choice
+from flexpkm._validation import check_choice, check_int, check_real
 from flexpkm.analysis.chatter._process import MillingProcess
 from flexpkm.analysis.chatter._result import StabilityLobes
 from flexpkm.analysis.chatter.sdm import DEFAULT_STEPS_PER_CYCLE, sdm_lobes
@@ -137,8 +137,6 @@ def refine_lobe_minimum(
 
     if not isinstance(lobes, StabilityLobes):
         raise InputError(f"lobes must be a StabilityLobes, got {type(lobes).__name__}")
-    from flexpkm._validation import check_int, check_real
-
     xtol = check_real("xtol", xtol, lo=0.0, lo_open=True)
     max_minima = check_int("max_minima", max_minima, lo=1)
     d = np.asarray(lobes.critical_depth)

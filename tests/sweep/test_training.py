@@ -101,6 +101,19 @@ def test_sweeps_the_emulator_cannot_learn_are_refused(tmp_path: Path) -> None:
         training_set_from_sweep(tmp_path / "t.zarr")
     with pytest.raises(InputError, match="not a flexpkm sweep store"):
         training_set_from_sweep(tmp_path)
+    from flexpkm.analysis.chatter import process_from_model
+    from flexpkm.models import load_model
+    from flexpkm.sweep import ChatterStability
+
+    cut = process_from_model(load_model("milling_pkm", kind="milling"))
+    chatter = SweepSpec(
+        base.model,
+        PoseGrid((Axis("x", [0.0, 0.01], "m"),)),
+        analysis=ChatterStability(cut, (4000.0, 6000.0, 8000.0), n_modes=4),
+    )
+    run_sweep(chatter, tmp_path / "c.zarr", engine=Serial())
+    with pytest.raises(InputError, match="analysis is 'chatter_stability'"):
+        training_set_from_sweep(tmp_path / "c.zarr")
 
 
 def test_cli_sweep_surrogate_from_a_sweep(joint_sweep: Path, tmp_path: Path) -> None:

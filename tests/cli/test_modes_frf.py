@@ -167,7 +167,7 @@ def test_frf_direct_and_frame() -> None:
         (("frf", "--plot", ""), "--plot must end in"),  # was silently ignored (exit 0)
         (("modes", "--set", "link.outer_diameter=1e300"), "link.outer_diameter must be <="),
         # the pose message was a multi-line numpy repr
-        (("modes", "--pose", "0,0,0.3,1e300,0,0"), "pose must be within +-1000 m"),
+        (("modes", "--pose", "0,0,0.3,1e300,0,0"), "--pose: a must lie within -360..360 deg"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(args: tuple[str, ...], message: str) -> None:

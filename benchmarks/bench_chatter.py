@@ -172,7 +172,8 @@ def main() -> bool:
         t_lib = best_time(lambda p=process, s=system: zoa_lobes(s, p, rpm), repeat=5)
         err = float(np.max(np.abs(lib.critical_depth / base - 1)))
         print(
-            f"   ZOA: min critical depth {lib.min_critical_depth * 1e3:.4f} mm; "
+            f"   ZOA: lowest critical depth of the {N_SPEED} speeds "
+            f"{lib.min_critical_depth * 1e3:.4f} mm; "
             f"max relative difference to the per-point path {err:.1e}"
         )
         ok &= report("ZOA lobes", t_lib, t_base, "per-point brentq", goal_s=0.1)
@@ -190,7 +191,7 @@ def main() -> bool:
         err = float(np.max(np.abs(lib.critical_depth / base - 1)))
         flips = sum(k == "flip" for k in lib.kind)
         print(
-            f"   SDM ({steps.min()}-{steps.max()} steps): min critical depth "
+            f"   SDM ({steps.min()}-{steps.max()} steps): lowest critical depth of the speeds "
             f"{lib.min_critical_depth * 1e3:.4f} mm, {flips} of {N_SPEED} speeds lose "
             f"stability by a flip; max relative difference to the per-point path "
             f"{err:.1e}"
@@ -213,8 +214,8 @@ def machine() -> bool:
         configuration_stability,
         cutting_axes,
         process_from_model,
+        stability_lobes,
         tool_tip_system_from_fe,
-        zoa_lobes,
     )
     from flexpkm.analysis.modal import modal_analysis
     from flexpkm.fem import assemble
@@ -229,7 +230,8 @@ def machine() -> bool:
         mf = machine_frame(p3, "AA")
         modal = modal_analysis(assemble(mf.frame), 60)
         system = tool_tip_system_from_fe(modal, axes=cutting_axes(mf.configuration.state.pose))
-        return zoa_lobes(system, cut, rpm).min_critical_depth
+        # located between the speeds, as configuration_stability's
+        return stability_lobes(system, cut, rpm, method="zoa").min_critical_depth
 
     t_lib = best_time(lambda: configuration_stability(p3, "AA", process=cut, rpm=rpm), repeat=3)
     t_base = best_time(many, repeat=3)
@@ -237,7 +239,8 @@ def machine() -> bool:
     base = many()
     err = abs(lib / base - 1)
     print(
-        f"   prototype III AA, {N_SPEED} speeds: ZOA min critical depth {lib * 1e3:.4f} mm "
+        f"   prototype III AA, {N_SPEED} speeds: ZOA minimum critical depth (located between "
+        f"the speeds) {lib * 1e3:.4f} mm "
         f"(12 modes + residual) vs {base * 1e3:.4f} mm (60 modes), difference {err:.1e}; "
         f"{1 / t_lib:.1f} configurations/s"
     )

@@ -103,10 +103,10 @@ def sturm_count(
     return int(np.count_nonzero(np.linalg.eigvalsh(D) < 0))
 
 
-def _negative_pivots(A: Any, permc_spec: str) -> tuple[int, NDArray[np.intp]] | None:
-    """Negative LDLᵀ pivots of SuperLU with diagonal pivoting and the symmetric order it
-    factorised in (``A[p][:, p]`` in natural order), or None (row pivoting or a zero
-    pivot)."""
+def _diagonal_pivot_lu(A: Any, permc_spec: str) -> Any:
+    """SuperLU of CSC ``A`` with a symmetric ordering and diagonal pivots, or None when it
+    pivoted off the diagonal or met a zero pivot: then its ``U`` diagonal holds the LDLᵀ
+    pivots (Sylvester's inertia of ``A``)."""
     try:
         lu = spla.splu(
             A, permc_spec=permc_spec, diag_pivot_thresh=0.0, options={"SymmetricMode": True}
@@ -118,7 +118,17 @@ def _negative_pivots(A: Any, permc_spec: str) -> tuple[int, NDArray[np.intp]] | 
     d = lu.U.diagonal()
     if not (np.all(np.isfinite(d)) and np.all(d != 0)):
         return None
-    return int(np.count_nonzero(d < 0)), np.argsort(lu.perm_c)
+    return lu
+
+
+def _negative_pivots(A: Any, permc_spec: str) -> tuple[int, NDArray[np.intp]] | None:
+    """Negative LDLᵀ pivots of SuperLU with diagonal pivoting and the symmetric order it
+    factorised in (``A[p][:, p]`` in natural order), or None (row pivoting or a zero
+    pivot)."""
+    lu = _diagonal_pivot_lu(A, permc_spec)
+    if lu is None:
+        return None
+    return int(np.count_nonzero(lu.U.diagonal() < 0)), np.argsort(lu.perm_c)
 
 
 def _sparse_inertia(A: Any, orderings: dict[Any, Any] | None) -> int | None:
@@ -791,21 +801,7 @@ def _symmetric_lu(K: Any, M: Any, shift: float) -> Any:
     degree ordering also fills less than SuperLU's default (COLAMD) for these matrices.
     """
     A = (sp.csc_matrix(K) - shift * sp.csc_matrix(M)).tocsc()
-    try:
-        lu = spla.splu(
-            A,
-            permc_spec="MMD_AT_PLUS_A",
-            diag_pivot_thresh=0.0,
-            options={"SymmetricMode": True},
-        )
-    except RuntimeError:
-        return None
-    if not np.array_equal(lu.perm_r, lu.perm_c):
-        return None
-    d = lu.U.diagonal()
-    if not (np.all(np.isfinite(d)) and np.all(d != 0)):
-        return None
-    return lu
+    return _diagonal_pivot_lu(A, "MMD_AT_PLUS_A")
 
 
 def _eigsh(
